@@ -1,0 +1,11 @@
+add_executable(pamc-cli
+  cli/main.cpp
+  cli/CliArgs.cpp
+  cli/CalibrateCommand.cpp
+  cli/CompareCommand.cpp
+)
+target_link_libraries(pamc-cli PRIVATE pamc::core pamc_warnings)
+
+if(PAMC_BUILD_UI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio/CMakeLists.txt)
+  add_subdirectory(studio)
+endif()

@@ -1,0 +1,24 @@
+#pragma once
+// The subcommands of pamc-cli. Each takes the words after its name, writes its result to
+// stdout and its one-line errors to stderr, and returns the process exit code of the contract:
+// 0 success, 2 unusable input (or a usage error), 3 data that cannot determine the answer,
+// 1 any other failure (for example an output file that cannot be written).
+
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pamc::cli {
+
+struct Command {
+  std::string_view name;
+  std::string_view synopsis;  // the usage line shown by --help
+  std::string_view summary;   // one sentence
+  int (*run)(const std::vector<std::string>& args);
+};
+
+int runCalibrate(const std::vector<std::string>& args);
+int runCompare(const std::vector<std::string>& args);
+
+}  // namespace pamc::cli

@@ -1,0 +1,67 @@
+// pamc-cli: the headless face of the PAMC Studio core, for scripts and tests.
+#include "CliArgs.h"
+#include "Commands.h"
+
+#include "pamc/core/Errors.h"
+
+#include <array>
+#include <exception>
+#include <iostream>
+
+namespace {
+
+using pamc::cli::Command;
+
+constexpr std::array kCommands{
+    Command{"calibrate", "calibrate --input SAMPLES.json [--method M] [--output RESULT.json]",
+            "Locate the robot base in the tracker reference; the pamc-result/1 JSON goes to stdout.",
+            &pamc::cli::runCalibrate},
+    Command{"compare", "compare A.json B.json",
+            "Print dp (mm) and dtheta (deg) between two results' base poses, eq. (6) and (7).",
+            &pamc::cli::runCompare},
+};
+
+void printHelp(std::ostream& out) {
+  out << "pamc-cli: PAMC Studio's calibration core on the command line\n\n"
+         "Usage:\n";
+  for (const Command& c : kCommands) out << "  pamc-cli " << c.synopsis << "\n      " << c.summary << "\n";
+  out << "  pamc-cli --help\n\n"
+         "Methods: pamc (needs body_in_flange in the samples)\n"
+         "Exit codes: 0 success; 2 unusable input or usage (one line on stderr names the file,\n"
+         "sample and key); 3 the data cannot determine the answer (the line says which poses to\n"
+         "add); 1 any other failure.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> words(argv + 1, argv + argc);
+  if (words.empty()) {
+    printHelp(std::cerr);
+    return 2;
+  }
+  if (words.front() == "--help" || words.front() == "-h" || words.front() == "help") {
+    printHelp(std::cout);
+    return 0;
+  }
+  for (const Command& command : kCommands) {
+    if (words.front() != command.name) continue;
+    try {
+      return command.run({words.begin() + 1, words.end()});
+    } catch (const pamc::cli::UsageError& e) {
+      std::cerr << "pamc-cli: " << e.what() << " (see pamc-cli --help)\n";
+      return 2;
+    } catch (const pamc::core::InputError& e) {
+      std::cerr << "pamc-cli: " << e.what() << '\n';
+      return 2;
+    } catch (const pamc::core::UnobservableError& e) {
+      std::cerr << "pamc-cli: " << e.what() << '\n';
+      return 3;
+    } catch (const std::exception& e) {
+      std::cerr << "pamc-cli: " << e.what() << '\n';
+      return 1;
+    }
+  }
+  std::cerr << "pamc-cli: unknown command \"" << words.front() << "\" (see pamc-cli --help)\n";
+  return 2;
+}

@@ -1,0 +1,18 @@
+# pamc::core: the mathematics and the rules. Standard library, Eigen and nlohmann-json only:
+# no Qt, no VTK, no sockets, no threads of its own.
+add_library(pamc_core
+  src/Calibration.cpp
+  src/CalibrationResult.cpp
+  src/Deviation.cpp
+  src/Formats.cpp
+  src/Geometry.cpp
+  src/Pamc.cpp
+  src/RobustStats.cpp
+)
+add_library(pamc::core ALIAS pamc_core)
+target_include_directories(pamc_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(pamc_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE pamc_warnings)
+set_target_properties(pamc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,58 @@
+#include "pamc/core/Calibration.h"
+
+#include "pamc/core/Pamc.h"
+
+#include <array>
+#include <chrono>
+
+namespace pamc::core {
+namespace {
+
+struct MethodEntry {
+  Method method;
+  std::string_view name;
+};
+
+constexpr std::array kMethods{
+    MethodEntry{Method::Pamc, "pamc"},
+};
+
+constexpr std::array<Method, kMethods.size()> kMethodList = [] {
+  std::array<Method, kMethods.size()> list{};
+  for (std::size_t i = 0; i < kMethods.size(); ++i) list[i] = kMethods[i].method;
+  return list;
+}();
+
+CalibrationResult run(const SampleSet& set, Method method) {
+  switch (method) {
+    case Method::Pamc: return calibratePamc(set);
+  }
+  return calibratePamc(set);  // unreachable: every enumerator is handled above
+}
+
+}  // namespace
+
+std::span<const Method> allMethods() { return kMethodList; }
+
+std::string_view methodName(Method method) {
+  for (const MethodEntry& entry : kMethods)
+    if (entry.method == method) return entry.name;
+  return "unknown";
+}
+
+std::optional<Method> methodFromName(std::string_view name) {
+  for (const MethodEntry& entry : kMethods)
+    if (entry.name == name) return entry.method;
+  return std::nullopt;
+}
+
+CalibrationResult calibrate(const SampleSet& set, Method method) {
+  const auto start = std::chrono::steady_clock::now();
+  CalibrationResult result = run(set, method);
+  result.compute_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (result.created.empty()) result.created = utcTimestampNow();
+  return result;
+}
+
+}  // namespace pamc::core
