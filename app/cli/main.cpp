@@ -2,6 +2,7 @@
 #include "CliArgs.h"
 #include "Commands.h"
 
+#include "pamc/core/Calibration.h"
 #include "pamc/core/Errors.h"
 
 #include <array>
@@ -25,8 +26,9 @@ void printHelp(std::ostream& out) {
   out << "pamc-cli: PAMC Studio's calibration core on the command line\n\n"
          "Usage:\n";
   for (const Command& c : kCommands) out << "  pamc-cli " << c.synopsis << "\n      " << c.summary << "\n";
-  out << "  pamc-cli --help\n\n"
-         "Methods: pamc (needs body_in_flange in the samples)\n"
+  out << "  pamc-cli --help\n\nMethods:";
+  for (const pamc::core::Method m : pamc::core::allMethods()) out << ' ' << pamc::core::methodName(m);
+  out << "\n\n"
          "Exit codes: 0 success; 2 unusable input or usage (one line on stderr names the file,\n"
          "sample and key); 3 the data cannot determine the answer (the line says which poses to\n"
          "add); 1 any other failure.\n";
