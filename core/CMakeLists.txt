@@ -16,3 +16,6 @@ target_link_libraries(pamc_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE pamc_warnings)
 set_target_properties(pamc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Each part of the core below src/ lists its own sources (target_sources on pamc_core).
+# include(src/<part>/sources.cmake)
