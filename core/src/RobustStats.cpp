@@ -12,7 +12,7 @@ namespace {
 // members, candidates are taken at an even stride so the cost stays linear in the set size.
 template <typename Distance>
 std::size_t medoid(std::size_t n, Distance distance) {
-  constexpr std::size_t kMaxCandidates = 256;
+  constexpr std::size_t kMaxCandidates = 64;
   const std::size_t stride = std::max<std::size_t>(1, n / kMaxCandidates);
   std::size_t best = 0;
   double best_sum = std::numeric_limits<double>::infinity();
@@ -53,8 +53,12 @@ std::vector<bool> robustInliers(std::span<const Pose> poses, double mads) {
   const auto positionGap = [&](std::size_t a, std::size_t b) {
     return (poses[a].translation() - poses[b].translation()).norm();
   };
+  std::vector<Eigen::Quaterniond> q;
+  q.reserve(n);
+  for (const Pose& X : poses) q.push_back(quaternionOf(X.linear()));
   const auto rotationGap = [&](std::size_t a, std::size_t b) {
-    return rotationAngle(poses[a].linear().transpose() * poses[b].linear());
+    const Eigen::Quaterniond d = q[a].conjugate() * q[b];
+    return 2.0 * std::atan2(d.vec().norm(), std::abs(d.w()));
   };
   const std::size_t p_centre = medoid(n, positionGap);
   const std::size_t r_centre = medoid(n, rotationGap);
