@@ -9,3 +9,4 @@ function(pamc_add_benchmark name)
 endfunction()
 
 pamc_add_benchmark(pamc_bench_pamc SOURCES PamcBench.cpp LIBS pamc::core)
+pamc_add_benchmark(pamc_bench_kinematics SOURCES KinematicsBench.cpp LIBS pamc::core)

@@ -19,3 +19,4 @@ set_target_properties(pamc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Each part of the core below src/ lists its own sources (target_sources on pamc_core).
 # include(src/<part>/sources.cmake)
+include(src/kinematics/sources.cmake)
