@@ -1,0 +1,20 @@
+#pragma once
+// pamc-studio's command line, parsed once in main() before anything is shown.
+
+#include <QString>
+#include <QStringList>
+
+#include <optional>
+
+namespace pamc::studio {
+
+struct StudioOptions {
+  std::optional<QString> screenshotPath;  // --screenshot FILE.png: render, write, exit
+  int screenshotTimeoutMs = 20000;        // give up when no 3D frame came by then
+};
+
+// Parses the arguments; on --help/--version or an error it prints and returns the exit code in
+// exitCode (and nullopt).
+std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, int& exitCode);
+
+}  // namespace pamc::studio

@@ -1,0 +1,117 @@
+#include "pamc/ui/DemoScene.h"
+
+#include "pamc/core/Errors.h"
+#include "pamc/core/kinematics/SerialChain.h"
+
+#include <QFile>
+#include <QTemporaryDir>
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <numbers>
+
+namespace pamc::ui {
+namespace {
+
+nlohmann::json resourceJson() {
+  QFile in(QString::fromLatin1(kDemoSceneResource));
+  EXPECT_TRUE(in.open(QIODevice::ReadOnly));
+  const QByteArray bytes = in.readAll();
+  return nlohmann::json::parse(bytes.begin(), bytes.end());
+}
+
+TEST(DemoScene, FramesAreConsistentWithTheRobotModelAndTheCrbmMount) {
+  SceneModel model;
+  const DemoSceneInfo info = loadDemoScene(model);
+  EXPECT_EQ(info.robotModel, QStringLiteral("rm65b"));
+  EXPECT_FALSE(info.description.isEmpty());
+
+  const nlohmann::json doc = resourceJson();
+  const core::SerialChain chain = core::rm65b();
+  core::JointVector q(chain.dof());
+  for (int i = 0; i < chain.dof(); ++i) q[i] = doc["joints_deg"][i].get<double>() * std::numbers::pi / 180.0;
+
+  const core::Pose X_WB = *model.frame("B");
+  const core::Pose X_WF = *model.frame("F");
+  EXPECT_TRUE(X_WF.isApprox(X_WB * chain.forward(q), 1e-12));
+  // The paper's CRBM mount: identity rotation, (0, 100, -3.5) mm.
+  const core::Pose X_FTc = X_WF.inverse() * *model.frame("Tc");
+  EXPECT_TRUE(X_FTc.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+  EXPECT_NEAR((X_FTc.translation() - Eigen::Vector3d(0, 100, -3.5)).norm(), 0.0, 1e-9);
+  EXPECT_TRUE(model.frame("W")->isApprox(core::Pose::Identity()));
+  EXPECT_TRUE(model.frame("T"));
+
+  // Base, six links; the last is the flange.
+  ASSERT_EQ(model.robotJointFrames().size(), 7u);
+  EXPECT_TRUE((X_WB * model.robotJointFrames().back()).isApprox(X_WF, 1e-12));
+  ASSERT_TRUE(model.workspaceBox());
+  ASSERT_TRUE(model.trackedBodies().count("crbm"));
+  EXPECT_TRUE(model.trackedBodies().at("crbm").X_WBody.isApprox(*model.frame("Tc")));
+  EXPECT_EQ(model.trackedBodies().at("crbm").markers_mm.size(), 4u);
+}
+
+class DemoSceneRejects : public ::testing::Test {
+ protected:
+  std::string loadError(const nlohmann::json& doc) {
+    const QString path = dir_.filePath(QStringLiteral("scene.json"));
+    QFile out(path);
+    EXPECT_TRUE(out.open(QIODevice::WriteOnly | QIODevice::Truncate));
+    out.write(QByteArray::fromStdString(doc.dump()));
+    out.close();
+    SceneModel model;
+    try {
+      loadDemoScene(model, path);
+    } catch (const core::InputError& e) {
+      EXPECT_TRUE(model.frames().empty()) << "a rejected file must leave the model untouched";
+      const std::string message = e.what();
+      EXPECT_NE(message.find(path.toStdString()), std::string::npos) << message;
+      return message;
+    }
+    ADD_FAILURE() << "expected core::InputError";
+    return {};
+  }
+  QTemporaryDir dir_;
+};
+
+TEST_F(DemoSceneRejects, AMissingKey) {
+  nlohmann::json doc = resourceJson();
+  doc.erase("camera_in_flange");
+  EXPECT_NE(loadError(doc).find("camera_in_flange"), std::string::npos);
+}
+
+TEST_F(DemoSceneRejects, TheWrongNumberOfJoints) {
+  nlohmann::json doc = resourceJson();
+  doc["joints_deg"] = {0, 10, 20};
+  EXPECT_NE(loadError(doc).find("expected 6 angles"), std::string::npos);
+}
+
+TEST_F(DemoSceneRejects, AJointBeyondItsLimit) {
+  nlohmann::json doc = resourceJson();
+  doc["joints_deg"][2] = 170.0;
+  EXPECT_NE(loadError(doc).find("J3"), std::string::npos);
+}
+
+TEST_F(DemoSceneRejects, ABadPoseAndAnUnknownRobot) {
+  nlohmann::json doc = resourceJson();
+  doc["base_in_world"][3] = {0, 0, 1, 1};
+  EXPECT_NE(loadError(doc).find("base_in_world"), std::string::npos);
+  doc = resourceJson();
+  doc["robot_model"] = "ur5";
+  EXPECT_NE(loadError(doc).find("ur5"), std::string::npos);
+}
+
+TEST_F(DemoSceneRejects, AFileThatIsNotJson) {
+  const QString path = dir_.filePath(QStringLiteral("broken.json"));
+  QFile out(path);
+  ASSERT_TRUE(out.open(QIODevice::WriteOnly));
+  out.write("{ \"format\": ");
+  out.close();
+  SceneModel model;
+  EXPECT_THROW(loadDemoScene(model, path), core::InputError);
+  EXPECT_THROW(loadDemoScene(model, dir_.filePath(QStringLiteral("missing.json"))), core::InputError);
+}
+
+}  // namespace
+}  // namespace pamc::ui

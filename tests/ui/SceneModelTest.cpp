@@ -1,0 +1,120 @@
+#include "pamc/ui/SceneModel.h"
+#include "pamc/ui/SceneStyle.h"
+
+#include <QSignalSpy>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace pamc::ui {
+namespace {
+
+core::Pose translation(double x, double y, double z) {
+  core::Pose X = core::Pose::Identity();
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
+
+std::vector<ScenePart> partsOf(const QSignalSpy& spy) {
+  std::vector<ScenePart> parts;
+  for (const auto& args : spy) parts.push_back(args.at(0).value<ScenePart>());
+  return parts;
+}
+
+TEST(SceneModel, SetFrameStoresThePoseAndSignalsFrames) {
+  SceneModel model;
+  QSignalSpy spy(&model, &SceneModel::changed);
+  model.setFrame("F", translation(1, 2, 3));
+  ASSERT_TRUE(model.frame("F"));
+  EXPECT_TRUE(model.frame("F")->translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_EQ(partsOf(spy), std::vector<ScenePart>{ScenePart::Frames});
+  EXPECT_FALSE(model.frame("T"));
+}
+
+TEST(SceneModel, MovingTheBaseMovesEverythingExpressedInIt) {
+  SceneModel model;
+  QSignalSpy spy(&model, &SceneModel::changed);
+  model.setFrame("B", translation(1000, 0, 0));
+  const auto parts = partsOf(spy);
+  for (ScenePart p : {ScenePart::Frames, ScenePart::Robot, ScenePart::Workspace, ScenePart::Ghost})
+    EXPECT_NE(std::find(parts.begin(), parts.end(), p), parts.end()) << static_cast<int>(p);
+}
+
+TEST(SceneModel, PointsInWorldPlaceRobotWorkspaceAndGhostThroughB) {
+  SceneModel model;
+  model.setFrame("B", translation(1000, 0, 0));
+  model.setRobotJointFrames({core::Pose::Identity(), translation(0, 0, 300)});
+  model.setGhostFlange(translation(0, 50, 0));
+  const auto points = model.pointsInWorld();
+  // B's origin, two joints, the ghost.
+  ASSERT_EQ(points.size(), 4u);
+  EXPECT_TRUE(points[1].isApprox(Eigen::Vector3d(1000, 0, 0)));
+  EXPECT_TRUE(points[2].isApprox(Eigen::Vector3d(1000, 0, 300)));
+  EXPECT_TRUE(points[3].isApprox(Eigen::Vector3d(1000, 50, 0)));
+  EXPECT_TRUE(model.X_WB().translation().isApprox(Eigen::Vector3d(1000, 0, 0)));
+}
+
+TEST(SceneModel, WithoutBTheRobotIsDrawnInW) {
+  SceneModel model;
+  EXPECT_TRUE(model.X_WB().isApprox(core::Pose::Identity()));
+  EXPECT_TRUE(model.pointsInWorld().empty());
+}
+
+TEST(SceneModel, RejectsNonFinitePosesNamingTheItem) {
+  SceneModel model;
+  core::Pose bad = core::Pose::Identity();
+  bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    model.setFrame("Tc", bad);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'Tc'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(model.frame("Tc"));
+  EXPECT_THROW(model.setRobotJointFrames({core::Pose::Identity(), bad}), std::invalid_argument);
+  EXPECT_TRUE(model.robotJointFrames().empty());
+  EXPECT_THROW(model.setGhostFlange(bad), std::invalid_argument);
+  EXPECT_THROW(model.setFrame("", core::Pose::Identity()), std::invalid_argument);
+  TrackedBody body;
+  body.markers_mm = {Eigen::Vector3d(0, 0, std::numeric_limits<double>::infinity())};
+  EXPECT_THROW(model.setTrackedBody("crbm", body), std::invalid_argument);
+  EXPECT_TRUE(model.trackedBodies().empty());
+}
+
+TEST(SceneModel, RejectsAnInvertedWorkspaceBoxNamingTheAxis) {
+  SceneModel model;
+  try {
+    model.setWorkspaceBox(WorkspaceBox{Eigen::Vector3d(0, 10, 0), Eigen::Vector3d(100, 5, 100)});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("axis y"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(model.workspaceBox());
+}
+
+TEST(SceneModel, BodyVisibilityChangesSignalOnlyWhenItChanges) {
+  SceneModel model;
+  model.setTrackedBody("C", TrackedBody{translation(0, 0, 0), {Eigen::Vector3d::Zero()}, true});
+  QSignalSpy spy(&model, &SceneModel::changed);
+  model.setTrackedBodyVisible("C", true);
+  model.setTrackedBodyVisible("unknown", false);
+  EXPECT_EQ(spy.count(), 0);
+  model.setTrackedBodyVisible("C", false);
+  EXPECT_EQ(spy.count(), 1);
+  EXPECT_FALSE(model.trackedBodies().at("C").visible);
+}
+
+TEST(SceneStyle, StudioDefaultsLabelTheProjectFramesAndDefaultOthersToTheirName) {
+  const SceneStyle style = SceneStyle::studioDefaults();
+  for (const char* name : {"W", "B", "F", "Tc", "T", "C"}) {
+    EXPECT_EQ(style.frameStyle(name).label, QString::fromLatin1(name));
+    EXPECT_TRUE(style.frameStyle(name).visible);
+  }
+  EXPECT_GT(style.frameStyle("W").axisLength_mm, style.frameStyle("Tc").axisLength_mm);
+  EXPECT_EQ(style.frameStyle("J3").label, QStringLiteral("J3"));
+}
+
+}  // namespace
+}  // namespace pamc::ui

@@ -1,0 +1,218 @@
+// Real pixels from VTK through the Qt 6 bridge (Mesa software OpenGL under Xvfb): the axes, the
+// robot, the markers, the workspace and the ghost are drawn where the camera says they are, and
+// bursts of model changes cost one render.
+
+#include "pamc/ui/SceneModel.h"
+#include "pamc/ui/SceneView.h"
+
+#include <QApplication>
+#include <QOpenGLWidget>
+#include <QTest>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pamc::ui {
+namespace {
+
+const QColor kRed(230, 40, 40), kGreen(40, 200, 60), kBlue(50, 110, 255);
+
+core::Pose translation(double x, double y, double z) {
+  core::Pose X = core::Pose::Identity();
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
+
+bool close(const QColor& a, const QColor& b, int tolerance) {
+  return std::abs(a.red() - b.red()) <= tolerance && std::abs(a.green() - b.green()) <= tolerance &&
+         std::abs(a.blue() - b.blue()) <= tolerance;
+}
+
+// Whether a pixel within `radius` of p satisfies the predicate.
+template <class Pred>
+bool anyPixelNear(const QImage& image, QPointF p, int radius, Pred pred) {
+  const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));
+  for (int y = cy - radius; y <= cy + radius; ++y)
+    for (int x = cx - radius; x <= cx + radius; ++x)
+      if (image.rect().contains(x, y) && pred(image.pixelColor(x, y))) return true;
+  return false;
+}
+
+bool colourNear(const QImage& image, QPointF p, const QColor& colour, int radius = 2, int tolerance = 12) {
+  return anyPixelNear(image, p, radius, [&](const QColor& c) { return close(c, colour, tolerance); });
+}
+
+class SceneRender : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    view_ = std::make_unique<SceneView>(&model_);
+    view_->resize(640, 480);
+    ASSERT_TRUE(view_->is3DActive()) << view_->fallbackReason().toStdString();
+    background_ = view_->sceneStyle().background;
+  }
+
+  // Shows the view (once) and waits until a render newer than the current one is on screen.
+  void render() {
+    if (!view_->isVisible()) {
+      view_->show();
+      ASSERT_TRUE(QTest::qWaitForWindowExposed(view_.get()));
+    }
+    const int before = view_->renderCount();
+    view_->requestRender();
+    ASSERT_TRUE(QTest::qWaitFor([&] { return view_->renderCount() > before; }, 10000))
+        << "no render within 10 s";
+    ASSERT_TRUE(view_->is3DActive()) << view_->fallbackReason().toStdString();
+    image_ = view_->grabScene();
+    ASSERT_EQ(image_.size(), view_->size() * view_->devicePixelRatio());
+  }
+
+  QPointF at(double x, double y, double z) const {
+    const auto p = view_->projectToWidget(Eigen::Vector3d(x, y, z));
+    EXPECT_TRUE(p) << "point (" << x << ", " << y << ", " << z << ") not projected";
+    return p ? *p * view_->devicePixelRatio() : QPointF(-100, -100);
+  }
+
+  SceneModel model_;
+  std::unique_ptr<SceneView> view_;
+  QImage image_;
+  QColor background_;
+};
+
+TEST_F(SceneRender, BackgroundAndFrameAxesWhereTheCameraPutsThem) {
+  model_.setFrame("W", core::Pose::Identity());
+  view_->setCameraPreset(CameraPreset::Top);
+  render();
+  ASSERT_FALSE(image_.isNull());
+  EXPECT_TRUE(close(image_.pixelColor(3, 3), background_, 2)) << image_.pixelColor(3, 3).name().toStdString();
+  EXPECT_TRUE(close(image_.pixelColor(image_.width() - 4, image_.height() - 4), background_, 2));
+
+  // Top view: x of W points down the screen, y to the right (CameraPreset.h).
+  const QPointF origin = at(0, 0, 0), xMid = at(100, 0, 0), yMid = at(0, 100, 0);
+  EXPECT_GT(xMid.y(), origin.y() + 50);
+  EXPECT_NEAR(xMid.x(), origin.x(), 2.0);
+  EXPECT_GT(yMid.x(), origin.x() + 50);
+  EXPECT_TRUE(colourNear(image_, xMid, kRed)) << "no x axis at " << xMid.x() << "," << xMid.y();
+  EXPECT_TRUE(colourNear(image_, yMid, kGreen)) << "no y axis at " << yMid.x() << "," << yMid.y();
+  // Nothing between the axes, away from the label.
+  EXPECT_TRUE(colourNear(image_, at(120, 120, 0), background_, 2, 2));
+  EXPECT_FALSE(colourNear(image_, at(120, 120, 0), kRed, 4));
+  // The whole frame is in the picture, tips included.
+  EXPECT_TRUE(image_.rect().contains(at(200, 0, 0).toPoint()));
+  EXPECT_TRUE(image_.rect().contains(at(0, 200, 0).toPoint()));
+
+  // Front view: z up, y to the right.
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  const QPointF zMid = at(0, 0, 100);
+  EXPECT_LT(zMid.y(), at(0, 0, 0).y() - 50);
+  EXPECT_TRUE(colourNear(image_, zMid, kBlue)) << "no z axis at " << zMid.x() << "," << zMid.y();
+}
+
+TEST_F(SceneRender, AFrameMovedBetweenRendersIsDrawnAtItsNewPose) {
+  model_.setFrame("W", core::Pose::Identity());
+  model_.setFrame("F", translation(0, 0, 0));
+  view_->setCameraPreset(CameraPreset::Top);
+  render();
+  model_.setFrame("F", translation(0, -150, 0));
+  render();
+  const QPointF fx = at(40, -150, 0);  // half way along F's x axis (80 mm)
+  ASSERT_TRUE(image_.rect().contains(fx.toPoint())) << "F moved out of the picture";
+  EXPECT_TRUE(colourNear(image_, fx, kRed));
+}
+
+TEST_F(SceneRender, RobotLinksAreDrawnBetweenJointOrigins) {
+  model_.setRobotJointFrames({core::Pose::Identity(), translation(0, 0, 300), translation(0, 250, 300)});
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  auto grey = [&](const QColor& c) {
+    return std::abs(c.red() - c.green()) < 25 && std::abs(c.green() - c.blue()) < 25 && c.value() > 60 &&
+           !close(c, background_, 10);
+  };
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 0, 150), 1, grey)) << "no vertical link";
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 125, 300), 1, grey)) << "no horizontal link";
+  EXPECT_TRUE(colourNear(image_, at(0, 125, 120), background_, 2, 2)) << "something drawn off the links";
+}
+
+TEST_F(SceneRender, MarkersWorkspaceAndGhostAppearAndGo) {
+  model_.setFrame("W", core::Pose::Identity());
+  model_.setTrackedBody("crbm", TrackedBody{translation(0, 200, 0),
+                                            {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 60, 0),
+                                             Eigen::Vector3d(0, 0, 60)}, true});
+  model_.setWorkspaceBox(WorkspaceBox{Eigen::Vector3d(-300, -300, -300), Eigen::Vector3d(300, 300, 300)});
+  model_.setGhostFlange(translation(0, -200, 0));
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  auto bright = [](const QColor& c) { return c.red() > 150 && c.green() > 150 && c.blue() > 150; };
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 260, 0), 1, bright)) << "no marker sphere";
+  // A vertical edge of the box seen from the front: x = +300 (near side), y = -300, any z.
+  EXPECT_TRUE(colourNear(image_, at(300, -300, 150), view_->sceneStyle().workspaceColor, 2, 15)) << "no box edge";
+  const QPointF ghost = at(0, -200, 0);
+  EXPECT_FALSE(colourNear(image_, ghost, background_, 0, 6)) << "no ghost";
+
+  model_.setGhostFlange(std::nullopt);
+  model_.setTrackedBodyVisible("crbm", false);
+  render();
+  EXPECT_TRUE(colourNear(image_, ghost, background_, 0, 2)) << "ghost still drawn";
+  EXPECT_FALSE(anyPixelNear(image_, at(0, 260, 0), 1, bright)) << "a hidden body keeps its bright markers";
+}
+
+TEST_F(SceneRender, BurstsOfChangesAreCoalescedIntoOneRender) {
+  model_.setFrame("W", core::Pose::Identity());
+  render();
+  const int before = view_->renderCount();
+  for (int i = 0; i < 500; ++i) model_.setFrame("F", translation(i * 0.2, 0, 0));
+  EXPECT_EQ(view_->renderCount(), before) << "a model change rendered synchronously";
+  ASSERT_TRUE(QTest::qWaitFor([&] { return view_->renderCount() > before; }, 10000));
+  QTest::qWait(200);  // let any straggling frame through
+  EXPECT_LE(view_->renderCount() - before, 2) << "500 changes cost " << view_->renderCount() - before << " renders";
+}
+
+TEST_F(SceneRender, FollowingAFrameKeepsItOnTheSameSpot) {
+  model_.setFrame("W", core::Pose::Identity());
+  model_.setFrame("T", translation(100, 50, 0));
+  view_->setCameraPreset(CameraPreset::Top);
+  view_->followFrame("T");
+  render();
+  const QPointF before = at(100, 50, 0);
+  // Centred on the followed frame.
+  EXPECT_NEAR(before.x(), image_.width() / 2.0, 2.0);
+  EXPECT_NEAR(before.y(), image_.height() / 2.0, 2.0);
+  model_.setFrame("T", translation(180, -20, 10));
+  render();
+  const QPointF after = at(180, -20, 10);
+  EXPECT_NEAR(after.x(), before.x(), 1.0);
+  EXPECT_NEAR(after.y(), before.y(), 1.0);
+  EXPECT_TRUE(colourNear(image_, at(180 + 35, -20, 10), kRed)) << "T's x axis not drawn";
+  view_->stopFollowing();
+  model_.setFrame("T", translation(100, 50, 0));
+  render();
+  EXPECT_NEAR(at(180, -20, 10).x(), after.x(), 1.0) << "the camera kept following";
+}
+
+TEST_F(SceneRender, LetterKeysLeaveTheCameraAloneAndTheMouseRotatesIt) {
+  model_.setFrame("W", core::Pose::Identity());
+  view_->setCameraPreset(CameraPreset::Top);
+  render();
+  const QPointF tip = at(200, 0, 0);
+  auto* gl = view_->findChild<QOpenGLWidget*>();
+  ASSERT_NE(gl, nullptr);
+  // Default VTK style: r resets the camera, f flies to a point, w/s wireframe/surface, 3 stereo,
+  // e/q quit. None of them may act here.
+  for (char key : {'r', 'f', 'w', 's', '3', 'j', 't', 'e', 'q'}) QTest::keyClick(gl, key);
+  render();
+  EXPECT_NEAR(at(200, 0, 0).x(), tip.x(), 0.5);
+  EXPECT_NEAR(at(200, 0, 0).y(), tip.y(), 0.5);
+  EXPECT_TRUE(view_->isVisible());
+
+  const QPoint centre(gl->width() / 2, gl->height() / 2);
+  QTest::mousePress(gl, Qt::LeftButton, Qt::NoModifier, centre);
+  for (int dx = 10; dx <= 120; dx += 10) QTest::mouseMove(gl, centre + QPoint(dx, 0));
+  QTest::mouseRelease(gl, Qt::LeftButton, Qt::NoModifier, centre + QPoint(120, 0));
+  render();
+  const QPointF moved = at(200, 0, 0);
+  EXPECT_GT(std::hypot(moved.x() - tip.x(), moved.y() - tip.y()), 20.0) << "the drag did not rotate the camera";
+}
+
+}  // namespace
+}  // namespace pamc::ui

@@ -1,0 +1,93 @@
+#pragma once
+// What the 3D scene shows, as core data only: frames posed in the tracker reference W, the
+// robot's joint frames, tracked bodies with their markers, the workspace box and the ghost of a
+// commanded flange pose. How it looks (colours, labels, visibility) is SceneStyle's business, and
+// drawing it is SceneView's: the model knows nothing of VTK or of widgets.
+//
+// Usage: fill it from devices or files with the setters (millimetres, X_AB naming), give it to a
+// SceneView. Every setter emits changed(part); views coalesce those into one redraw per frame,
+// so feeding it at tracker rate is fine. Lives on the GUI thread: device threads hand their data
+// over (queued signal) before it reaches the model.
+//
+// Robot, workspace and ghost are expressed in the robot base B and placed in W through the frame
+// named "B" (identity while B is unknown), so a new calibration X_WB moves them all at once.
+
+#include "pamc/core/Geometry.h"
+
+#include <QObject>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pamc::ui {
+
+enum class ScenePart { Frames, Robot, Bodies, Workspace, Ghost };
+
+struct TrackedBody {
+  core::Pose X_WBody = core::Pose::Identity();
+  std::vector<Eigen::Vector3d> markers_mm;  // marker centres in the body's own frame
+  bool visible = true;                      // false: known to the tracker, not seen just now
+};
+
+// An axis-aligned box in the robot base B.
+struct WorkspaceBox {
+  Eigen::Vector3d min_B_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_B_mm = Eigen::Vector3d::Zero();
+};
+
+class SceneModel : public QObject {
+  Q_OBJECT
+
+ public:
+  // The frame that places the robot, the workspace and the ghost in W.
+  static constexpr const char* kBaseFrame = "B";
+
+  explicit SceneModel(QObject* parent = nullptr);
+
+  // A named frame (W, B, F, Tc, T, C or any other) posed in W. Throws std::invalid_argument
+  // naming the frame for an empty name or a pose with a non-finite entry.
+  void setFrame(const std::string& name, const core::Pose& X_WFrame);
+  void removeFrame(const std::string& name);
+  std::optional<core::Pose> frame(const std::string& name) const;
+  const std::map<std::string, core::Pose>& frames() const { return frames_; }
+
+  // The robot's joint frames X_BJ in base, from the base to the flange (forward kinematics).
+  // It is drawn as links between consecutive joint origins. Throws on a non-finite pose.
+  void setRobotJointFrames(std::vector<core::Pose> X_BJ);
+  void clearRobot();
+  const std::vector<core::Pose>& robotJointFrames() const { return robotJointFrames_; }
+
+  void setTrackedBody(const std::string& name, TrackedBody body);
+  void setTrackedBodyVisible(const std::string& name, bool visible);  // no-op for unknown names
+  void removeTrackedBody(const std::string& name);
+  const std::map<std::string, TrackedBody>& trackedBodies() const { return bodies_; }
+
+  // Throws std::invalid_argument when a corner is non-finite or min exceeds max on an axis.
+  void setWorkspaceBox(std::optional<WorkspaceBox> box);
+  const std::optional<WorkspaceBox>& workspaceBox() const { return workspace_; }
+
+  // The commanded flange pose X_BF_cmd, shown as a translucent ghost; nullopt hides it.
+  void setGhostFlange(std::optional<core::Pose> X_BF_cmd);
+  const std::optional<core::Pose>& ghostFlange() const { return ghost_; }
+
+  // frame("B"), or identity while the robot base is not placed.
+  core::Pose X_WB() const;
+
+  // Everything the scene contains, in W: frame origins, joints, markers, the box corners, the
+  // ghost. Empty when the model is empty. Used to frame the camera.
+  std::vector<Eigen::Vector3d> pointsInWorld() const;
+
+ signals:
+  void changed(pamc::ui::ScenePart part);
+
+ private:
+  std::map<std::string, core::Pose> frames_;
+  std::vector<core::Pose> robotJointFrames_;
+  std::map<std::string, TrackedBody> bodies_;
+  std::optional<WorkspaceBox> workspace_;
+  std::optional<core::Pose> ghost_;
+};
+
+}  // namespace pamc::ui

@@ -1,0 +1,114 @@
+#include "pamc/ui/DemoScene.h"
+
+#include "pamc/core/Errors.h"
+#include "pamc/core/Formats.h"
+#include "pamc/core/kinematics/SerialChain.h"
+
+#include <QFile>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <numbers>
+
+namespace pamc::ui {
+namespace {
+
+using nlohmann::json;
+
+const json& member(const json& doc, const char* key, const std::string& where) {
+  if (!doc.is_object() || !doc.contains(key)) throw core::InputError(where + ": missing key \"" + key + "\"");
+  return doc.at(key);
+}
+
+double number(const json& value, const std::string& where) {
+  if (!value.is_number()) throw core::InputError(where + ": expected a number, got " + value.dump());
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) throw core::InputError(where + ": expected a finite number");
+  return x;
+}
+
+Eigen::Vector3d point(const json& value, const std::string& where) {
+  if (!value.is_array() || value.size() != 3)
+    throw core::InputError(where + ": expected [x, y, z] in mm, got " + value.dump());
+  return {number(value[0], where + "[0]"), number(value[1], where + "[1]"), number(value[2], where + "[2]")};
+}
+
+std::vector<Eigen::Vector3d> points(const json& value, const std::string& where) {
+  if (!value.is_array() || value.size() < 3)
+    throw core::InputError(where + ": expected at least three markers [[x, y, z], ...]");
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t i = 0; i < value.size(); ++i) out.push_back(point(value[i], where + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+}  // namespace
+
+DemoSceneInfo loadDemoScene(SceneModel& model, const QString& path) {
+  const std::string file = path.toStdString();
+  QFile in(path);
+  if (!in.open(QIODevice::ReadOnly)) throw core::InputError(file + ": cannot open: " + in.errorString().toStdString());
+  const QByteArray bytes = in.readAll();
+  json doc;
+  try {
+    doc = json::parse(bytes.begin(), bytes.end());
+  } catch (const json::parse_error& e) {
+    throw core::InputError(file + ": not valid JSON: " + e.what());
+  }
+  const json& format = member(doc, "format", file);
+  if (format != "pamc-demo-scene/1")
+    throw core::InputError(file + ": format: expected \"pamc-demo-scene/1\", got " + format.dump());
+
+  const core::Pose X_WB = core::poseFromJson(member(doc, "base_in_world", file), file + ": base_in_world");
+  const core::Pose X_FTc = core::poseFromJson(member(doc, "body_in_flange", file), file + ": body_in_flange");
+  const core::Pose X_FT = core::poseFromJson(member(doc, "camera_in_flange", file), file + ": camera_in_flange");
+
+  const json& modelName = member(doc, "robot_model", file);
+  if (!modelName.is_string()) throw core::InputError(file + ": robot_model: expected a name, got " + modelName.dump());
+  const std::optional<core::SerialChain> chain = core::robotModelByName(modelName.get<std::string>());
+  if (!chain) throw core::InputError(file + ": robot_model: unknown model " + modelName.dump());
+
+  const json& jointsDeg = member(doc, "joints_deg", file);
+  if (!jointsDeg.is_array() || static_cast<int>(jointsDeg.size()) != chain->dof())
+    throw core::InputError(file + ": joints_deg: expected " + std::to_string(chain->dof()) + " angles for " +
+                           chain->name() + ", got " + jointsDeg.dump());
+  core::JointVector q(chain->dof());
+  for (int i = 0; i < chain->dof(); ++i)
+    q[i] = number(jointsDeg[i], file + ": joints_deg[" + std::to_string(i) + "]") * std::numbers::pi / 180.0;
+  if (const auto violation = chain->limitViolation(q))
+    throw core::InputError(file + ": joints_deg: " + *violation);
+
+  const json& box = member(doc, "workspace_in_base", file);
+  WorkspaceBox workspace{point(member(box, "min", file + ": workspace_in_base"), file + ": workspace_in_base.min"),
+                         point(member(box, "max", file + ": workspace_in_base"), file + ": workspace_in_base.max")};
+  if ((workspace.min_B_mm.array() > workspace.max_B_mm.array()).any())
+    throw core::InputError(file + ": workspace_in_base: min exceeds max");
+
+  const auto referenceMarkers = points(member(doc, "reference_markers", file), file + ": reference_markers");
+  const auto crbmMarkers = points(member(doc, "crbm_markers", file), file + ": crbm_markers");
+
+  DemoSceneInfo info;
+  const json& description = member(doc, "description", file);
+  if (!description.is_string()) throw core::InputError(file + ": description: expected text");
+  info.description = QString::fromStdString(description.get<std::string>());
+  info.robotModel = QString::fromStdString(chain->name());
+
+  // Base first, then every link up to the flange: the chain the view draws.
+  std::vector<core::Pose> X_BJ{core::Pose::Identity()};
+  for (const core::Pose& X_BLink : chain->linkFrames(q)) X_BJ.push_back(X_BLink);
+  const core::Pose X_BF = X_BJ.back();
+  const core::Pose X_WF = X_WB * X_BF;
+
+  model.setFrame("W", core::Pose::Identity());
+  model.setFrame("B", X_WB);
+  model.setFrame("F", X_WF);
+  model.setFrame("Tc", X_WF * X_FTc);
+  model.setFrame("T", X_WF * X_FT);
+  model.setRobotJointFrames(std::move(X_BJ));
+  model.setWorkspaceBox(workspace);
+  model.setTrackedBody("reference", TrackedBody{core::Pose::Identity(), referenceMarkers, true});
+  model.setTrackedBody("crbm", TrackedBody{X_WF * X_FTc, crbmMarkers, true});
+  return info;
+}
+
+}  // namespace pamc::ui

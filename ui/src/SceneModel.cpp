@@ -1,0 +1,128 @@
+#include "pamc/ui/SceneModel.h"
+
+#include <stdexcept>
+
+namespace pamc::ui {
+namespace {
+
+void requireFinite(const core::Pose& X, const std::string& what) {
+  if (!X.matrix().allFinite()) throw std::invalid_argument(what + ": pose has a non-finite entry");
+}
+
+}  // namespace
+
+SceneModel::SceneModel(QObject* parent) : QObject(parent) {}
+
+void SceneModel::setFrame(const std::string& name, const core::Pose& X_WFrame) {
+  if (name.empty()) throw std::invalid_argument("scene frame: empty name");
+  requireFinite(X_WFrame, "scene frame '" + name + "'");
+  frames_[name] = X_WFrame;
+  emit changed(ScenePart::Frames);
+  // Everything in B moves with it.
+  if (name == kBaseFrame) {
+    emit changed(ScenePart::Robot);
+    emit changed(ScenePart::Workspace);
+    emit changed(ScenePart::Ghost);
+  }
+}
+
+void SceneModel::removeFrame(const std::string& name) {
+  if (frames_.erase(name) == 0) return;
+  emit changed(ScenePart::Frames);
+  if (name == kBaseFrame) {
+    emit changed(ScenePart::Robot);
+    emit changed(ScenePart::Workspace);
+    emit changed(ScenePart::Ghost);
+  }
+}
+
+std::optional<core::Pose> SceneModel::frame(const std::string& name) const {
+  const auto it = frames_.find(name);
+  if (it == frames_.end()) return std::nullopt;
+  return it->second;
+}
+
+void SceneModel::setRobotJointFrames(std::vector<core::Pose> X_BJ) {
+  for (std::size_t i = 0; i < X_BJ.size(); ++i)
+    requireFinite(X_BJ[i], "robot joint frame " + std::to_string(i));
+  robotJointFrames_ = std::move(X_BJ);
+  emit changed(ScenePart::Robot);
+}
+
+void SceneModel::clearRobot() {
+  if (robotJointFrames_.empty()) return;
+  robotJointFrames_.clear();
+  emit changed(ScenePart::Robot);
+}
+
+void SceneModel::setTrackedBody(const std::string& name, TrackedBody body) {
+  if (name.empty()) throw std::invalid_argument("tracked body: empty name");
+  requireFinite(body.X_WBody, "tracked body '" + name + "'");
+  for (std::size_t i = 0; i < body.markers_mm.size(); ++i) {
+    if (!body.markers_mm[i].allFinite())
+      throw std::invalid_argument("tracked body '" + name + "': marker " + std::to_string(i) +
+                                  " has a non-finite coordinate");
+  }
+  bodies_[name] = std::move(body);
+  emit changed(ScenePart::Bodies);
+}
+
+void SceneModel::setTrackedBodyVisible(const std::string& name, bool visible) {
+  const auto it = bodies_.find(name);
+  if (it == bodies_.end() || it->second.visible == visible) return;
+  it->second.visible = visible;
+  emit changed(ScenePart::Bodies);
+}
+
+void SceneModel::removeTrackedBody(const std::string& name) {
+  if (bodies_.erase(name) != 0) emit changed(ScenePart::Bodies);
+}
+
+void SceneModel::setWorkspaceBox(std::optional<WorkspaceBox> box) {
+  if (box) {
+    if (!box->min_B_mm.allFinite() || !box->max_B_mm.allFinite())
+      throw std::invalid_argument("workspace box: non-finite corner");
+    for (int axis = 0; axis < 3; ++axis) {
+      if (box->min_B_mm[axis] > box->max_B_mm[axis])
+        throw std::invalid_argument("workspace box: min exceeds max on axis " +
+                                    std::string(1, "xyz"[axis]) + " (" +
+                                    std::to_string(box->min_B_mm[axis]) + " > " +
+                                    std::to_string(box->max_B_mm[axis]) + " mm)");
+    }
+  }
+  workspace_ = box;
+  emit changed(ScenePart::Workspace);
+}
+
+void SceneModel::setGhostFlange(std::optional<core::Pose> X_BF_cmd) {
+  if (X_BF_cmd) requireFinite(*X_BF_cmd, "ghost flange");
+  ghost_ = X_BF_cmd;
+  emit changed(ScenePart::Ghost);
+}
+
+core::Pose SceneModel::X_WB() const {
+  return frame(kBaseFrame).value_or(core::Pose::Identity());
+}
+
+std::vector<Eigen::Vector3d> SceneModel::pointsInWorld() const {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& [name, X_WFrame] : frames_) points.push_back(X_WFrame.translation());
+  const core::Pose X_WB = this->X_WB();
+  for (const auto& X_BJ : robotJointFrames_) points.push_back(X_WB * X_BJ.translation());
+  for (const auto& [name, body] : bodies_) {
+    points.push_back(body.X_WBody.translation());
+    for (const auto& m : body.markers_mm) points.push_back(body.X_WBody * m);
+  }
+  if (workspace_) {
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d p_B((corner & 1) ? workspace_->max_B_mm.x() : workspace_->min_B_mm.x(),
+                                (corner & 2) ? workspace_->max_B_mm.y() : workspace_->min_B_mm.y(),
+                                (corner & 4) ? workspace_->max_B_mm.z() : workspace_->min_B_mm.z());
+      points.push_back(X_WB * p_B);
+    }
+  }
+  if (ghost_) points.push_back(X_WB * ghost_->translation());
+  return points;
+}
+
+}  // namespace pamc::ui
