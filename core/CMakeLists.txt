@@ -8,6 +8,7 @@ add_library(pamc_core
   src/Geometry.cpp
   src/Pamc.cpp
   src/RobustStats.cpp
+  src/StudioConfig.cpp
 )
 add_library(pamc::core ALIAS pamc_core)
 target_include_directories(pamc_core PUBLIC
@@ -20,3 +21,6 @@ set_target_properties(pamc_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Each part of the core below src/ lists its own sources (target_sources on pamc_core).
 # include(src/<part>/sources.cmake)
 include(src/kinematics/sources.cmake)
+include(src/bodies/sources.cmake)
+include(src/teleop/sources.cmake)
+include(src/handeye/sources.cmake)

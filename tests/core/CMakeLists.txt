@@ -3,3 +3,5 @@ pamc_add_test(pamc_core_tests core
   LIBS pamc::core)
 target_include_directories(pamc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 add_subdirectory(kinematics)
+add_subdirectory(handeye)
+add_subdirectory(teleop)

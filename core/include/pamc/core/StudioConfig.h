@@ -1,0 +1,42 @@
+#pragma once
+// The studio configuration, pamc-studio/1: which robot, which tracker bodies, the mechanical
+// mounts, and every safety limit. One JSON file, edited in the app or by hand; unknown keys and
+// out-of-range values are rejected with their name, so a typo never silently falls back to a
+// default. Units are in the key names (mm, deg, ms).
+
+#include "pamc/core/Geometry.h"
+#include "pamc/core/teleop/SafetyLimits.h"
+#include "pamc/core/teleop/TeleopMapping.h"
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace pamc::core {
+
+inline constexpr const char* kStudioFormat = "pamc-studio/1";
+
+struct StudioConfig {
+  std::string robot_model = "rm65b";       // a name robotModelByName() knows
+  std::string reference_body = "W";        // tracker body names
+  std::string gripper_body = "C";
+  std::string crbm_body = "Tc";
+  // The machined CRBM mount X_FTc (the paper's value) and the camera mount X_FT.
+  Pose X_FTc = makePose(Eigen::Matrix3d::Identity(), {0.0, 100.0, -3.5});
+  Pose X_FT = makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 80.0});
+  // The body tracked on the robot for the drift watchdog, and its mount (defaults: the CRBM).
+  std::optional<std::string> drift_body = std::string("Tc");
+  std::optional<Pose> X_F_drift;           // nullopt: X_FTc
+  TeleopMode teleop_mode = TeleopMode::Relative;
+  double translation_scale = 1.0;
+  SafetyLimits safety;
+};
+
+StudioConfig studioConfigFromJson(const nlohmann::json& doc, const std::string& source);
+nlohmann::json studioConfigToJson(const StudioConfig& config);
+StudioConfig readStudioConfig(const std::filesystem::path& path);
+void writeStudioConfig(const std::filesystem::path& path, const StudioConfig& config);
+
+}  // namespace pamc::core

@@ -1,0 +1,39 @@
+#pragma once
+// Every limit the safety governor enforces, with defaults taken from established servoing and
+// surgical teleoperation stacks (devices.md). All of them are keys of the studio configuration.
+
+#include <Eigen/Core>
+
+namespace pamc::core {
+
+struct SafetyLimits {
+  double max_data_age_ms = 50.0;           // gripper frame or reference W older than this: halt
+  double max_frame_jump_mm = 50.0;         // per tracker frame: no hand moves this fast
+  double max_frame_jump_deg = 30.0;
+  double max_linear_speed_mm_s = 250.0;    // at the camera
+  double max_angular_speed_deg_s = 45.0;
+  double joint_speed_fraction = 0.5;       // of the model's maximum joint speeds
+  double max_joint_acceleration_deg_s2 = 400.0;
+  double joint_limit_margin_deg = 5.0;
+  // Workspace box of the camera and the flange in the base frame, and the floor (a plane z =
+  // floor_z_mm in the base frame) that they keep floor_clearance_mm above.
+  Eigen::Vector3d workspace_min_mm{-700.0, -700.0, -200.0};
+  Eigen::Vector3d workspace_max_mm{700.0, 700.0, 900.0};
+  double floor_z_mm = -50.0;
+  double floor_clearance_mm = 50.0;
+  // Condition number of the position-scaled Jacobian: slow down past the first, stop at the
+  // second (motion that lowers it is still allowed).
+  double singularity_slowdown_condition = 40.0;
+  double singularity_stop_condition = 80.0;
+  // Drift watchdog: tracked robot body against X_WB * X_BF * X_FM.
+  double drift_position_mm = 2.0;
+  double drift_rotation_deg = 1.0;
+  // Aligned mode: attitudes further apart than this at engagement need a confirmed alignment
+  // move, made at alignment_speed_fraction of the speed caps, until within alignment_done_deg.
+  double alignment_tolerance_deg = 5.0;
+  double alignment_done_deg = 0.5;
+  double alignment_speed_fraction = 0.2;
+  double robot_ack_timeout_ms = 100.0;     // a command not acknowledged for this long: off
+};
+
+}  // namespace pamc::core

@@ -1,0 +1,4 @@
+target_sources(pamc_core PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/SafetyGovernor.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/TeleopMapping.cpp
+)
