@@ -1,0 +1,149 @@
+#pragma once
+// The simulated studio: one ground-truth scene that a simulated tracker and a simulated robot
+// both observe, so the whole product runs without hardware and tests know the right answer.
+//
+// The scene: the reference body W somewhere in front of the tracker camera K, the robot base B at
+// a pose the software is not told (X_WB), a CRBM on the flange whose true mount differs from its
+// design by a configurable manufacturing error, a camera T on the flange, an optional GRBM M on
+// the flange (multi-pose calibration) and the handheld gripper C moved by a GripperScript or set
+// from outside. The tracker samples every body at its rate with per-body noise in the body frame,
+// latency, occlusions and rare glitches; the robot (a core::SerialChain) follows planned moves
+// and streamed targets within its joint speed limits and reports with encoder noise.
+//
+// Deterministic and single-threaded: nothing happens until step(dt) advances simulated time, and
+// every random draw comes from generators seeded by StudioConfig::seed. SimulatedStudioRunner
+// (SimulatedDevices.h) drives one on a thread behind the Tracker and Robot interfaces.
+// Threading: not thread-safe; one thread at a time.
+
+#include "pamc/core/Geometry.h"
+#include "pamc/core/kinematics/SerialChain.h"
+#include "pamc/devices/Robot.h"
+#include "pamc/devices/Tracker.h"
+#include "pamc/devices/sim/GripperScript.h"
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace pamc::devices {
+
+// The names under which the simulated tracker reports its bodies.
+inline constexpr const char* kReferenceBody = "reference";
+inline constexpr const char* kCrbmBody = "crbm";
+inline constexpr const char* kGrbmBody = "grbm";
+inline constexpr const char* kGripperBody = "gripper";
+
+struct SimulatedTrackerConfig {
+  double rate_hz = 300.0;
+  double noise_mm = 0.1;                       // per axis, one sigma, in the body frame
+  double noise_rad = 0.05 * 0.017453292519943295;
+  double latency_s = 0.004;                    // acquisition to delivery
+  double occlusions_per_s = 0.2;               // per body; 0 disables
+  double occlusion_mean_s = 0.15;
+  double glitches_per_s = 0.02;                // per body; 0 disables
+  double glitch_mm = 4.0;                      // a marker mismatch moves the pose this far
+  double glitch_rad = 3.0 * 0.017453292519943295;
+};
+
+struct SimulatedRobotConfig {
+  std::string model = "rm65b";                 // core::robotModelByName
+  double encoder_noise_rad = 0.002 * 0.017453292519943295;  // per joint, one sigma
+  std::vector<double> initial_joints_rad;      // empty: a comfortable posture
+};
+
+struct StudioConfig {
+  std::uint64_t seed = 1;
+  // Scene truth. The base pose and the CRBM error are drawn from the seed around these.
+  core::Pose X_KW;                 // reference body in the camera
+  core::Pose X_WB;                 // robot base in the reference (nominal)
+  double base_jitter_mm = 50.0;    // seeded offset of the true base from the nominal one
+  double base_jitter_rad = 0.1;
+  core::Pose X_FTc_design;         // the CRBM mount as designed (the paper's (0, 100, -3.5) mm)
+  double crbm_error_mm = 0.05;     // manufacturing error of the real mount: size of the offset
+  double crbm_error_rad = 0.05 * 0.017453292519943295;
+  core::Pose X_FT;                 // camera on the flange
+  core::Pose X_FM;                 // GRBM on the flange (unknown to multi-pose calibration)
+  bool grbm_mounted = false;
+  core::Pose X_WC_home;            // where the operator holds the gripper at rest
+  GripperMotion gripper_motion = GripperMotion::Still;
+  SimulatedTrackerConfig tracker;
+  SimulatedRobotConfig robot;
+
+  StudioConfig();  // the defaults described above
+};
+
+// What the software is not supposed to know, for tests and scenario files.
+struct StudioTruth {
+  core::Pose X_KW, X_WB, X_FTc, X_FTc_design, X_FT, X_FM;
+};
+
+class SimulatedStudio {
+ public:
+  explicit SimulatedStudio(StudioConfig config = {});
+
+  const StudioConfig& config() const { return config_; }
+  const StudioTruth& truth() const { return truth_; }
+  const core::SerialChain& robotModel() const { return chain_; }
+  double time() const { return t_; }
+
+  // Advance simulated time by dt_s (>= 0): the robot moves, tracker frames are acquired.
+  void step(double dt_s);
+  // Frames whose latency has elapsed by now, oldest first; each is handed out once.
+  std::vector<TrackerFrame> takeFrames();
+
+  // The robot as its controller reports it now: joints with encoder noise, X_BF from them.
+  RobotState robotState();
+  // True joint angles (no noise), for tests.
+  const core::JointVector& trueJoints() const { return q_; }
+
+  // Robot commands with the controller's rules: sizes, finite values, joint limits (error
+  // 0x1002, which persists until clearError()), speed fraction in (0, 1]; a streamed target may
+  // differ from the previous one by less than 10 degrees per joint. On refusal they return false
+  // and say why in *why.
+  bool moveJoints(const std::vector<double>& joints_rad, double speed_fraction, std::string* why = nullptr);
+  bool streamJoints(const std::vector<double>& joints_rad, std::string* why = nullptr);
+  void stopMotion();
+  void clearError() { error_code_ = 0; }
+  bool moving() const { return mode_ != Mode::Idle; }
+
+  void setGripperMotion(GripperMotion motion);
+  // From now on the gripper stays where it is put (a UI drag or a test); setGripperMotion resumes.
+  void setGripperPose(const core::Pose& X_WC);
+  core::Pose gripperPose() const;
+  void mountGrbm(bool mounted) { config_.grbm_mounted = mounted; }
+
+  // X_K* of every body at the current time, noise-free (for tests and the 3D view's ghost).
+  std::map<std::string, core::Pose> trueBodiesInCamera() const;
+
+ private:
+  enum class Mode { Idle, Planned, Streaming };
+  void advanceRobotTo(double t);
+  void acquireFrame(double t);
+  std::optional<std::string> checkTarget(const std::vector<double>& joints_rad) const;
+
+  StudioConfig config_;
+  StudioTruth truth_;
+  core::SerialChain chain_;
+  GripperScript script_;
+  std::optional<core::Pose> X_WC_external_;
+  std::mt19937_64 tracker_rng_, robot_rng_;
+
+  double t_ = 0.0;
+  double next_frame_t_ = 0.0;
+  std::deque<std::pair<double, TrackerFrame>> pending_;   // delivery time, frame
+  std::map<std::string, double> occluded_until_;
+
+  core::JointVector q_;
+  double robot_t_ = 0.0;
+  Mode mode_ = Mode::Idle;
+  core::JointVector move_from_, move_to_;
+  double move_start_t_ = 0.0, move_duration_s_ = 0.0;
+  core::JointVector stream_target_;
+  int error_code_ = 0;
+};
+
+}  // namespace pamc::devices

@@ -1,0 +1,207 @@
+#include "pamc/devices/sim/SimulatedDevices.h"
+
+#include "pamc/devices/Clock.h"
+
+#include <chrono>
+
+namespace pamc::devices {
+
+namespace {
+
+void pushRate(std::deque<double>& times, double now) {
+  times.push_back(now);
+  while (!times.empty() && times.front() < now - 1.0) times.pop_front();
+}
+
+double rateOf(const std::deque<double>& times, double now) {
+  std::size_t n = 0;
+  for (double t : times) n += t >= now - 1.0;
+  return static_cast<double>(n);
+}
+
+}  // namespace
+
+class SimulatedTracker final : public Tracker {
+ public:
+  explicit SimulatedTracker(std::shared_ptr<SimulatedStudioRunner> runner) : runner_(std::move(runner)) {}
+  ~SimulatedTracker() override { stop(); }
+  std::string describe() const override { return "simulated studio tracker (sim://)"; }
+  void start(FrameHandler handler) override { runner_->startTracker(std::move(handler)); }
+  void stop() override { runner_->stopTracker(); }
+  DeviceStatus status() const override { return runner_->trackerStatus(); }
+
+ private:
+  std::shared_ptr<SimulatedStudioRunner> runner_;
+};
+
+class SimulatedRobot final : public Robot {
+ public:
+  explicit SimulatedRobot(std::shared_ptr<SimulatedStudioRunner> runner) : runner_(std::move(runner)) {}
+  ~SimulatedRobot() override { stop(); }
+  std::string describe() const override {
+    return "simulated " + runner_->withStudio([](SimulatedStudio& s) { return s.robotModel().name(); }) + " (sim://)";
+  }
+  void start(StateHandler handler) override { runner_->startRobot(std::move(handler)); }
+  void stop() override { runner_->stopRobot(); }
+  DeviceStatus status() const override {
+    DeviceStatus s = runner_->robotStatus();
+    std::lock_guard lock(last_error_mutex_);
+    s.last_error = last_error_;
+    return s;
+  }
+  std::optional<RobotState> latestState() const override {
+    std::lock_guard lock(runner_->handler_mutex_);
+    return runner_->latest_state_;
+  }
+  bool moveJoints(const std::vector<double>& joints_rad, double speed_fraction) override {
+    return command([&](SimulatedStudio& s, std::string* why) { return s.moveJoints(joints_rad, speed_fraction, why); });
+  }
+  bool streamJoints(const std::vector<double>& joints_rad) override {
+    return command([&](SimulatedStudio& s, std::string* why) { return s.streamJoints(joints_rad, why); });
+  }
+  bool stopMotion(StopKind) override {
+    return command([](SimulatedStudio& s, std::string*) { s.stopMotion(); return true; });
+  }
+  bool clearError() override {
+    return command([](SimulatedStudio& s, std::string*) { s.clearError(); return true; });
+  }
+
+ private:
+  template <typename F>
+  bool command(F&& f) {
+    std::string why;
+    const bool ok = runner_->withStudio([&](SimulatedStudio& s) { return f(s, &why); });
+    std::lock_guard lock(last_error_mutex_);
+    last_error_ = ok ? std::string() : why;
+    return ok;
+  }
+  std::shared_ptr<SimulatedStudioRunner> runner_;
+  mutable std::mutex last_error_mutex_;
+  std::string last_error_;
+};
+
+SimulatedStudioRunner::SimulatedStudioRunner(StudioConfig config, double time_scale, double robot_state_rate_hz)
+    : studio_(std::move(config)),
+      time_scale_(time_scale > 0.0 ? time_scale : 1.0),
+      robot_period_s_(1.0 / (robot_state_rate_hz > 0.0 ? robot_state_rate_hz : 100.0)) {}
+
+SimulatedStudioRunner::~SimulatedStudioRunner() {
+  running_ = false;
+  if (thread_.joinable()) thread_.join();
+}
+
+std::shared_ptr<Tracker> SimulatedStudioRunner::tracker() {
+  return std::make_shared<SimulatedTracker>(shared_from_this());
+}
+
+std::shared_ptr<Robot> SimulatedStudioRunner::robot() {
+  return std::make_shared<SimulatedRobot>(shared_from_this());
+}
+
+void SimulatedStudioRunner::startTracker(FrameHandler handler) {
+  {
+    std::lock_guard lock(handler_mutex_);
+    frame_handler_ = std::move(handler);
+  }
+  ensureThread();
+}
+
+void SimulatedStudioRunner::stopTracker() {
+  {
+    std::lock_guard lock(handler_mutex_);
+    frame_handler_ = nullptr;
+  }
+  stopThreadIfIdle();
+}
+
+void SimulatedStudioRunner::startRobot(StateHandler handler) {
+  {
+    std::lock_guard lock(handler_mutex_);
+    state_handler_ = std::move(handler);
+  }
+  ensureThread();
+}
+
+void SimulatedStudioRunner::stopRobot() {
+  {
+    std::lock_guard lock(handler_mutex_);
+    state_handler_ = nullptr;
+  }
+  stopThreadIfIdle();
+}
+
+void SimulatedStudioRunner::ensureThread() {
+  std::lock_guard lock(lifecycle_mutex_);
+  if (running_) return;
+  if (thread_.joinable()) thread_.join();
+  running_ = true;
+  thread_ = std::thread([this] { run(); });
+}
+
+void SimulatedStudioRunner::stopThreadIfIdle() {
+  std::lock_guard lock(lifecycle_mutex_);
+  {
+    std::lock_guard handlers(handler_mutex_);
+    if (frame_handler_ || state_handler_) return;
+  }
+  running_ = false;
+  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+}
+
+void SimulatedStudioRunner::run() {
+  const SteadyClock clock;
+  double last = clock.now();
+  double next_state = last;
+  while (running_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const double now = clock.now();
+    std::vector<TrackerFrame> frames;
+    std::optional<RobotState> state;
+    double sim_time = 0.0;
+    {
+      std::lock_guard lock(studio_mutex_);
+      studio_.step((now - last) * time_scale_);
+      frames = studio_.takeFrames();
+      if (now >= next_state) {
+        state = studio_.robotState();
+        next_state += robot_period_s_ / time_scale_;
+        if (next_state < now) next_state = now + robot_period_s_ / time_scale_;
+      }
+      sim_time = studio_.time();
+    }
+    last = now;
+    std::lock_guard lock(handler_mutex_);
+    for (const TrackerFrame& f : frames) {
+      if (!frame_handler_) break;
+      pushRate(frame_times_, now);
+      last_frame_age_ms_ = (sim_time - f.t_s) * 1000.0;
+      frame_handler_(f);
+    }
+    if (state) {
+      latest_state_ = state;
+      pushRate(state_times_, now);
+      if (state_handler_) state_handler_(*state);
+    }
+  }
+}
+
+DeviceStatus SimulatedStudioRunner::trackerStatus() const {
+  const double now = SteadyClock().now();
+  std::lock_guard lock(handler_mutex_);
+  DeviceStatus s;
+  s.link = frame_handler_ ? Link::Connected : Link::Disconnected;
+  s.rate_hz = frame_handler_ ? rateOf(frame_times_, now) : 0.0;
+  s.latency_ms = last_frame_age_ms_;
+  return s;
+}
+
+DeviceStatus SimulatedStudioRunner::robotStatus() const {
+  const double now = SteadyClock().now();
+  std::lock_guard lock(handler_mutex_);
+  DeviceStatus s;
+  s.link = state_handler_ ? Link::Connected : Link::Disconnected;
+  s.rate_hz = state_handler_ ? rateOf(state_times_, now) : 0.0;
+  return s;
+}
+
+}  // namespace pamc::devices

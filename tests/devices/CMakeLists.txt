@@ -1,0 +1,7 @@
+pamc_add_test(pamc_devices_tests devices
+  SOURCES SimulatedStudioTest.cpp SimulatedDevicesTest.cpp SessionTest.cpp RigidBodyTest.cpp DeviceFactoryTest.cpp
+  LIBS pamc::devices)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/net/CMakeLists.txt)
+  add_subdirectory(net)
+endif()

@@ -1,0 +1,90 @@
+#include "pamc/devices/sim/SimulatedDevices.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+using namespace pamc;
+using namespace pamc::devices;
+using namespace std::chrono_literals;
+
+namespace {
+
+template <typename Pred>
+bool waitFor(Pred pred, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(2ms);
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(SimulatedDevices, TrackerAndRobotShareOneStudio) {
+  auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{}, 5.0);
+  auto tracker = runner->tracker();
+  auto robot = runner->robot();
+  std::mutex mutex;
+  std::vector<TrackerFrame> frames;
+  std::atomic<int> states{0};
+  tracker->start([&](const TrackerFrame& f) {
+    std::lock_guard lock(mutex);
+    frames.push_back(f);
+  });
+  robot->start([&](const RobotState&) { ++states; });
+  ASSERT_TRUE(waitFor([&] { std::lock_guard lock(mutex); return frames.size() >= 200; }, 5000ms));
+  ASSERT_TRUE(waitFor([&] { return states >= 5; }, 5000ms));
+  EXPECT_EQ(tracker->status().link, Link::Connected);
+  EXPECT_GT(tracker->status().rate_hz, 0.0);
+
+  const std::vector<double> target = {0.2, -0.1, 1.0, 0.0, 0.8, 0.3};
+  ASSERT_TRUE(robot->moveJoints(target, 1.0)) << robot->status().last_error;
+  ASSERT_TRUE(waitFor([&] {
+    const auto s = robot->latestState();
+    return s && !s->moving && std::abs(s->joints_rad[2] - 1.0) < 1e-3;
+  }, 5000ms));
+  EXPECT_FALSE(robot->moveJoints({0, 0, 9.0, 0, 0, 0}, 1.0));
+  EXPECT_NE(robot->status().last_error.find("0x1002"), std::string::npos) << robot->status().last_error;
+  EXPECT_TRUE(robot->clearError());
+
+  // The CRBM the tracker sees follows the robot's flange.
+  const auto state = robot->latestState();
+  ASSERT_TRUE(state);
+  std::optional<core::Pose> X_WTc;
+  ASSERT_TRUE(waitFor([&] {
+    std::lock_guard lock(mutex);
+    X_WTc = bodyInReference(frames.back(), kCrbmBody, kReferenceBody);
+    return X_WTc.has_value();
+  }, 2000ms));
+  const auto truth = runner->withStudio([](SimulatedStudio& s) { return s.truth(); });
+  EXPECT_LT((X_WTc->translation() - (truth.X_WB * state->X_BF * truth.X_FTc).translation()).norm(), 1.0);
+
+  tracker->stop();
+  std::size_t count;
+  {
+    std::lock_guard lock(mutex);
+    count = frames.size();
+  }
+  std::this_thread::sleep_for(50ms);
+  {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(frames.size(), count) << "no frame after stop() returned";
+  }
+  EXPECT_EQ(tracker->status().link, Link::Disconnected);
+  robot->stop();
+}
+
+TEST(SimulatedDevices, RestartsAfterStop) {
+  auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{}, 10.0);
+  auto tracker = runner->tracker();
+  for (int round = 0; round < 3; ++round) {
+    std::atomic<int> n{0};
+    tracker->start([&](const TrackerFrame&) { ++n; });
+    ASSERT_TRUE(waitFor([&] { return n >= 20; }, 5000ms)) << "round " << round;
+    tracker->stop();
+  }
+}
