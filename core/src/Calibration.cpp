@@ -1,6 +1,7 @@
 #include "pamc/core/Calibration.h"
 
 #include "pamc/core/Pamc.h"
+#include "pamc/core/handeye/HandEyeCalibration.h"
 
 #include <array>
 #include <chrono>
@@ -15,6 +16,13 @@ struct MethodEntry {
 
 constexpr std::array kMethods{
     MethodEntry{Method::Pamc, "pamc"},
+    MethodEntry{Method::TsaiLenz, "tsai-lenz"},
+    MethodEntry{Method::ParkMartin, "park-martin"},
+    MethodEntry{Method::Horaud, "horaud"},
+    MethodEntry{Method::Daniilidis, "daniilidis"},
+    MethodEntry{Method::Shah, "shah"},
+    MethodEntry{Method::Li, "li"},
+    MethodEntry{Method::Ml, "ml"},
 };
 
 constexpr std::array<Method, kMethods.size()> kMethodList = [] {
@@ -26,6 +34,13 @@ constexpr std::array<Method, kMethods.size()> kMethodList = [] {
 CalibrationResult run(const SampleSet& set, Method method) {
   switch (method) {
     case Method::Pamc: return calibratePamc(set);
+    case Method::TsaiLenz: return handeye::calibrateClosedForm(set, handeye::ClosedFormSolver::TsaiLenz);
+    case Method::ParkMartin: return handeye::calibrateClosedForm(set, handeye::ClosedFormSolver::ParkMartin);
+    case Method::Horaud: return handeye::calibrateClosedForm(set, handeye::ClosedFormSolver::Horaud);
+    case Method::Daniilidis: return handeye::calibrateClosedForm(set, handeye::ClosedFormSolver::Daniilidis);
+    case Method::Shah: return handeye::calibrateClosedForm(set, handeye::ClosedFormSolver::Shah);
+    case Method::Li: return handeye::calibrateClosedForm(set, handeye::ClosedFormSolver::Li);
+    case Method::Ml: return handeye::calibrateMaximumLikelihood(set);
   }
   return calibratePamc(set);  // unreachable: every enumerator is handled above
 }

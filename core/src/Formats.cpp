@@ -170,6 +170,18 @@ CalibrationResult resultFromJson(const json& doc, const std::string& source) {
     for (std::size_t i = 0; i < warnings->size(); ++i)
       r.warnings.push_back(text((*warnings)[i], child(top, "warnings[" + std::to_string(i) + "]")));
   }
+  if (const auto h = doc.find("holdout"); h != doc.end()) {
+    const std::string where = child(top, "holdout");
+    r.holdout = HoldoutCheck{
+        static_cast<int>(finiteNumber(member(*h, "folds", where), child(where, "folds"))),
+        finiteNumber(member(*h, "position_rms_mm", where), child(where, "position_rms_mm")),
+        finiteNumber(member(*h, "rotation_rms_deg", where), child(where, "rotation_rms_deg")) / kRadToDeg};
+  }
+  if (const auto m = doc.find("mount_check"); m != doc.end()) {
+    const std::string where = child(top, "mount_check");
+    r.mount_check = MountCheck{finiteNumber(member(*m, "dp_mm", where), child(where, "dp_mm")),
+                               finiteNumber(member(*m, "dtheta_deg", where), child(where, "dtheta_deg")) / kRadToDeg};
+  }
   if (const auto created = doc.find("created"); created != doc.end())
     r.created = text(*created, child(top, "created"));
   if (const auto ms = doc.find("compute_ms"); ms != doc.end())
@@ -200,6 +212,13 @@ json resultToJson(const CalibrationResult& r) {
       {"created", r.created},
       {"sample_residuals", residuals},
   };
+  if (r.holdout)
+    doc["holdout"] = {{"folds", r.holdout->folds},
+                      {"position_rms_mm", r.holdout->position_rms_mm},
+                      {"rotation_rms_deg", r.holdout->rotation_rms_rad * kRadToDeg}};
+  if (r.mount_check)
+    doc["mount_check"] = {{"dp_mm", r.mount_check->position_mm},
+                          {"dtheta_deg", r.mount_check->rotation_rad * kRadToDeg}};
   if (r.compute_ms) doc["compute_ms"] = *r.compute_ms;
   if (r.duration_s) doc["duration_s"] = *r.duration_s;
   return doc;

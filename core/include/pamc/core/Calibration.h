@@ -12,12 +12,15 @@
 
 namespace pamc::core {
 
-enum class Method { Pamc };
+enum class Method { Pamc, TsaiLenz, ParkMartin, Horaud, Daniilidis, Shah, Li, Ml };
 
 // Every method, in the contract's order.
 std::span<const Method> allMethods();
 std::string_view methodName(Method method);  // "pamc", "tsai-lenz", ...
 std::optional<Method> methodFromName(std::string_view name);
+
+// The method pamc-cli uses when none is given: "ml".
+inline constexpr Method kDefaultMethod = Method::Ml;
 
 // Runs one method. Throws InputError (exit 2) or UnobservableError (exit 3); the result's
 // compute_ms is filled in.

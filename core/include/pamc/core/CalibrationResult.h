@@ -18,6 +18,21 @@ struct SampleResidual {
   double rotation_rad = 0.0;
 };
 
+// Leave-some-out check of a multi-pose result ("holdout"): the samples are split into folds, each
+// fold is predicted by the calibration of the others, and the pooled residuals are reported.
+struct HoldoutCheck {
+  int folds = 0;
+  double position_rms_mm = 0.0;
+  double rotation_rms_rad = 0.0;
+};
+
+// How far an estimated mount X_FM is from the machined body_in_flange ("mount_check"): a large
+// gap exposes a CRBM that was made or mounted inaccurately.
+struct MountCheck {
+  double position_mm = 0.0;
+  double rotation_rad = 0.0;
+};
+
 struct CalibrationResult {
   std::string method;
   Pose X_WB = Pose::Identity();          // "base_in_world"
@@ -30,6 +45,8 @@ struct CalibrationResult {
   double uncertainty_position_mm = 0.0;   // one standard deviation of the base position (norm)
   double uncertainty_rotation_rad = 0.0;  // one standard deviation of the base rotation angle
   std::vector<std::string> warnings;
+  std::optional<HoldoutCheck> holdout;    // multi-pose methods
+  std::optional<MountCheck> mount_check;  // multi-pose methods, when the samples carry the mount
   std::string created;                    // ISO 8601 UTC, e.g. 2026-12-13T18:00:00Z
   std::optional<double> compute_ms;       // solver time
   std::optional<double> duration_s;       // operator time from start to result

@@ -1,0 +1,41 @@
+#pragma once
+// Multi-pose synthetic sets for the hand-eye tests: SyntheticScene's studio, with robot noise on
+// the reported flange pose (in the flange frame) on top of the tracker's noise on the body.
+
+#include "SyntheticScene.h"
+
+#include "pamc/core/Samples.h"
+
+#include <numbers>
+
+namespace pamc::testing {
+
+inline constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct NoiseLevels {
+  double tracker_mm = 0.0, tracker_rad = 0.0, robot_mm = 0.0, robot_rad = 0.0;
+};
+
+inline NoiseLevels issueNoise() { return {0.1, 0.05 * kDeg, 0.05, 0.01 * kDeg}; }
+
+// n postures with rotations up to max_angle from a downward tool, seen with the given noise.
+inline core::SampleSet multiPoseSet(const Scene& scene, int n, double max_angle_rad, std::mt19937_64& rng,
+                                    const NoiseLevels& noise = {}) {
+  core::SampleSet set;
+  for (int i = 0; i < n; ++i) {
+    const Pose X_BF_true = randomFlangePose(rng, max_angle_rad);
+    core::Sample s = observe(scene, X_BF_true, rng, noise.tracker_mm, noise.tracker_rad);
+    if (noise.robot_mm > 0.0 || noise.robot_rad > 0.0) s.X_BF = perturbed(X_BF_true, rng, noise.robot_mm, noise.robot_rad);
+    set.samples.push_back(s);
+  }
+  return set;
+}
+
+// A tracking glitch: the body pose jumps by `mm` and `rad` in random directions.
+inline void corrupt(core::Sample& s, std::mt19937_64& rng, double mm, double rad) {
+  const Eigen::Vector3d dp = gaussian3(rng, 1.0).normalized() * mm;
+  const Eigen::Vector3d dw = gaussian3(rng, 1.0).normalized() * rad;
+  s.X_WM = s.X_WM * core::makePose(core::expSO3(dw), dp);
+}
+
+}  // namespace pamc::testing
