@@ -7,6 +7,7 @@
 
 #include <QApplication>
 #include <QOpenGLWidget>
+#include <QScopeGuard>
 #include <QTest>
 
 #include <gtest/gtest.h>
@@ -111,14 +112,14 @@ TEST_F(SceneRender, BackgroundAndFrameAxesWhereTheCameraPutsThem) {
 
 TEST_F(SceneRender, AFrameMovedBetweenRendersIsDrawnAtItsNewPose) {
   model_.setFrame("W", core::Pose::Identity());
-  model_.setFrame("F", translation(0, 0, 0));
+  model_.setFrame("F", translation(20, 120, 0));
   view_->setCameraPreset(CameraPreset::Top);
   render();
-  model_.setFrame("F", translation(0, -150, 0));
+  EXPECT_TRUE(colourNear(image_, at(60, 120, 0), kRed));  // on F's x axis (100 mm)
+  model_.setFrame("F", translation(110, 120, 0));
   render();
-  const QPointF fx = at(40, -150, 0);  // half way along F's x axis (80 mm)
-  ASSERT_TRUE(image_.rect().contains(fx.toPoint())) << "F moved out of the picture";
-  EXPECT_TRUE(colourNear(image_, fx, kRed));
+  EXPECT_TRUE(colourNear(image_, at(150, 120, 0), kRed));
+  EXPECT_TRUE(colourNear(image_, at(60, 120, 0), background_, 2, 2)) << "F still drawn at its old pose";
 }
 
 TEST_F(SceneRender, RobotLinksAreDrawnBetweenJointOrigins) {
@@ -212,6 +213,27 @@ TEST_F(SceneRender, LetterKeysLeaveTheCameraAloneAndTheMouseRotatesIt) {
   render();
   const QPointF moved = at(200, 0, 0);
   EXPECT_GT(std::hypot(moved.x() - tip.x(), moved.y() - tip.y()), 20.0) << "the drag did not rotate the camera";
+}
+
+TEST_F(SceneRender, SurvivesBeingMovedIntoAnotherWindow) {
+  model_.setFrame("W", core::Pose::Identity());
+  view_->setCameraPreset(CameraPreset::Top);
+  render();
+  // A new top-level window means a new OpenGL context: VTK must let go of the old one and
+  // initialise again on the new one.
+  QWidget other;
+  other.resize(640, 480);
+  const auto giveBack = qScopeGuard([this] { view_->setParent(nullptr); });  // the fixture deletes it
+  view_->setParent(&other);
+  view_->resize(640, 480);
+  other.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&other));
+  const int before = view_->renderCount();
+  view_->requestRender();
+  ASSERT_TRUE(QTest::qWaitFor([&] { return view_->renderCount() > before; }, 10000));
+  image_ = view_->grabScene();
+  EXPECT_TRUE(colourNear(image_, at(100, 0, 0), kRed)) << "nothing drawn after re-parenting";
+  EXPECT_TRUE(close(image_.pixelColor(3, 3), background_, 2));
 }
 
 }  // namespace

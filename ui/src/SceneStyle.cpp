@@ -24,7 +24,7 @@ SceneStyle SceneStyle::studioDefaults() {
   };
   style.frames["W"] = frame("W", 200.0, QColor(255, 255, 255));
   style.frames["B"] = frame("B", 150.0, QColor(255, 225, 120));
-  style.frames["F"] = frame("F", 80.0, QColor(170, 220, 255));
+  style.frames["F"] = frame("F", 100.0, QColor(170, 220, 255));
   style.frames["Tc"] = frame("Tc", 60.0, QColor(200, 255, 170));
   style.frames["T"] = frame("T", 70.0, QColor(255, 190, 230));
   style.frames["C"] = frame("C", 80.0, QColor(255, 200, 140));

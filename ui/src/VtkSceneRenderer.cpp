@@ -244,9 +244,9 @@ void VtkSceneRenderer::Impl::syncFrames(const SceneModel& model) {
       actors.label->SetInput(fs.label.toUtf8().constData());
       actors.label->GetTextProperty()->SetColor(fs.labelColor.redF(), fs.labelColor.greenF(),
                                                 fs.labelColor.blueF());
-      // Beside the origin, between the axes, so the label never hides an axis tip.
+      // Between the axes, clear of the origin (where joints and markers sit), short of the tips.
       const Eigen::Vector3d at =
-          X_WFrame * (Eigen::Vector3d(0.15, 0.15, 0.15) * fs.axisLength_mm);
+          X_WFrame * (Eigen::Vector3d(0.3, 0.3, 0.3) * std::max(fs.axisLength_mm, 60.0));
       actors.label->SetPosition(at.x(), at.y(), at.z());
     }
   }
@@ -381,11 +381,9 @@ void VtkSceneRenderer::Impl::syncGhost(const SceneModel& model) {
 
 void VtkSceneRenderer::Impl::applyPreset(CameraPreset preset, const SceneModel& model) {
   const Eigen::Matrix3d R_WB = model.X_WB().linear();
-  Eigen::Vector3d towardsCamera, up;
+  Eigen::Vector3d towardsCamera = R_WB.col(0), up = R_WB.col(2);  // Front
   switch (preset) {
     case CameraPreset::Front:
-      towardsCamera = R_WB.col(0);
-      up = R_WB.col(2);
       break;
     case CameraPreset::Top:
       towardsCamera = R_WB.col(2);
