@@ -1,0 +1,67 @@
+#pragma once
+// A simulated Realman controller speaking the JSON/TCP protocol of devices.md, so the driver is
+// tested against a socket: it answers get_current_arm_state with joints and the flange pose of
+// its kinematic model, follows movej at v% of the joint speed limits (all joints arriving
+// together) and reports arrival, follows movej_canfd targets, stops on set_arm_stop and
+// set_arm_slow_stop, and keeps errors until clear_system_err. A movej target outside the joint
+// limits is refused with 0x1002, a movej_canfd step of 10 degrees or more (or faster than the
+// joint's limit) is ignored and reported as 0x1007. Commands are answered only when they end with
+// "\r\n", as on the real controller.
+//
+// Test hooks: pretty-printed replies, replies cut into small writes, silence (connected but not
+// answering), injected errors, dropping the clients.
+//
+// Usage: FakeRealmanController c({.port = 0}); c.start(); ... realman://127.0.0.1:c.port() ...
+// Threading: one thread of its own; every method may be called from any thread.
+
+#include "pamc/core/kinematics/SerialChain.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pamc::devices {
+
+struct FakeRealmanOptions {
+  std::string host = "127.0.0.1";
+  std::uint16_t port = 0;              // 0: an ephemeral port, see port()
+  std::string model = "rm65b";         // a core::robotModelByName name
+  std::vector<double> initial_joints_rad;  // empty: a posture away from the singularities
+  double step_s = 0.005;               // simulation period
+};
+
+class FakeRealmanController {
+ public:
+  // Throws std::invalid_argument for an unknown model or initial joints of the wrong size.
+  explicit FakeRealmanController(FakeRealmanOptions options);
+  ~FakeRealmanController();
+  FakeRealmanController(const FakeRealmanController&) = delete;
+  FakeRealmanController& operator=(const FakeRealmanController&) = delete;
+
+  void start();  // throws std::runtime_error when it cannot listen
+  void stop();
+  std::uint16_t port() const;
+
+  std::vector<double> joints() const;
+  int armError() const;
+  bool moving() const;
+  std::size_t commandsReceived() const;
+  std::size_t stateRequests() const;
+  std::size_t clientCount() const;
+  // Mean interval between the last get_current_arm_state requests (s), 0 before two arrived.
+  double meanStateRequestInterval() const;
+
+  void setPretty(bool pretty);
+  void setChunkSize(std::size_t bytes);  // 0: whole writes
+  void setSilent(bool silent);           // keep the connection, answer nothing
+  void injectError(int code);            // as if the controller detected it (stops motion)
+  void sendRaw(const std::string& bytes);  // to every client, as is (garbage, broken replies)
+  void dropClients();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pamc::devices

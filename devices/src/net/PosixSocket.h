@@ -1,0 +1,67 @@
+#pragma once
+// The few POSIX socket operations the network drivers and their simulators share: a TCP
+// connect with a time limit, a listening socket on an ephemeral or given port, non-blocking
+// sends, and a pipe that wakes a poll() loop from another thread. Private to devices/src/net.
+//
+// Threading: a Socket belongs to one thread; Waker::wake() may be called from any thread.
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+namespace pamc::devices::net {
+
+class Socket {
+ public:
+  Socket() = default;
+  explicit Socket(int fd) : fd_(fd) {}
+  ~Socket() { close(); }
+  Socket(Socket&& other) noexcept : fd_(other.release()) {}
+  Socket& operator=(Socket&& other) noexcept;
+  Socket(const Socket&) = delete;
+  Socket& operator=(const Socket&) = delete;
+
+  int fd() const { return fd_; }
+  bool valid() const { return fd_ >= 0; }
+  int release();
+  void close();
+
+ private:
+  int fd_ = -1;
+};
+
+// Connected, non-blocking, TCP_NODELAY socket, or an invalid one with the reason in error.
+Socket connectTcp(const std::string& host, std::uint16_t port, double timeout_s, std::string& error);
+
+// Listening, non-blocking socket on host:port (port 0: an ephemeral one, see boundPort()).
+Socket listenTcp(const std::string& host, std::uint16_t port, std::string& error);
+std::uint16_t boundPort(const Socket& socket);
+
+// Accepts one pending connection (non-blocking, TCP_NODELAY), or an invalid socket.
+Socket acceptTcp(const Socket& listener);
+
+// Writes as much as the kernel takes now. Returns the count written, or -1 when the peer is gone.
+long sendSome(const Socket& socket, std::span<const std::uint8_t> data);
+// Writes everything, waiting up to timeout_s for room. False when the peer is gone or too slow.
+bool sendAll(const Socket& socket, std::span<const std::uint8_t> data, double timeout_s);
+// Reads what is there: >0 bytes read, 0 nothing available now, -1 closed or failed.
+long receiveSome(const Socket& socket, std::span<std::uint8_t> buffer);
+
+class Waker {
+ public:
+  Waker();
+  ~Waker();
+  Waker(const Waker&) = delete;
+  Waker& operator=(const Waker&) = delete;
+  int fd() const { return read_fd_; }
+  void wake();
+  void drain();
+
+ private:
+  int read_fd_ = -1;
+  int write_fd_ = -1;
+};
+
+double monotonicSeconds();
+
+}  // namespace pamc::devices::net

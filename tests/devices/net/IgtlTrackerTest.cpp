@@ -1,0 +1,258 @@
+// IgtlTracker against FakeIgtlServer over real sockets on 127.0.0.1.
+#include "NetTestSupport.h"
+#include "pamc/devices/net/FakeIgtlServer.h"
+#include "pamc/devices/net/IgtlCodec.h"
+#include "pamc/devices/net/IgtlTracker.h"
+
+#include <gtest/gtest.h>
+
+#include <mutex>
+#include <random>
+
+namespace pamc::devices {
+namespace {
+
+using testing::waitFor;
+
+class FrameSink {
+ public:
+  FrameHandler handler() {
+    return [this](const TrackerFrame& f) {
+      std::lock_guard lock(mutex_);
+      frames_.push_back(f);
+    };
+  }
+  std::size_t count() const {
+    std::lock_guard lock(mutex_);
+    return frames_.size();
+  }
+  std::vector<TrackerFrame> frames() const {
+    std::lock_guard lock(mutex_);
+    return frames_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<TrackerFrame> frames_;
+};
+
+FakeIgtlServerOptions serving(std::uint16_t port, double rate_hz = 0.0,
+                              std::function<TrackerFrame(double)> source = nullptr) {
+  FakeIgtlServerOptions o;
+  o.port = port;
+  o.rate_hz = rate_hz;
+  o.source = std::move(source);
+  return o;
+}
+
+IgtlTrackerOptions clientFor(const FakeIgtlServer& server) {
+  IgtlTrackerOptions o;
+  o.host = "127.0.0.1";
+  o.port = server.port();
+  o.reconnect_interval_s = 0.05;
+  return o;
+}
+
+void expectMatchesSimpleMotion(const TrackerFrame& frame) {
+  const TrackerFrame truth = simpleMotionFrame(frame.t_s);
+  EXPECT_LE(frame.bodies.size(), truth.bodies.size());
+  for (const auto& [name, obs] : truth.bodies) {
+    // A body not yet seen on this connection is not listed at all.
+    if (!obs && !frame.bodies.contains(name)) continue;
+    ASSERT_TRUE(frame.bodies.contains(name)) << name;
+    const auto& got = frame.bodies.at(name);
+    ASSERT_EQ(got.has_value(), obs.has_value()) << name << " at t=" << frame.t_s;
+    if (!obs) continue;
+    // float32 on the wire: about 1e-4 mm at 1.5 m; the timestamp's 2^-32 s is negligible.
+    EXPECT_LT((got->X_KBody.translation() - obs->X_KBody.translation()).norm(), 1e-3) << name;
+    EXPECT_LT(core::rotationAngle(got->X_KBody.linear().transpose() * obs->X_KBody.linear()), 1e-5) << name;
+  }
+}
+
+TEST(IgtlTracker, ReceivesTransformFramesGroupedByTimestamp) {
+  FakeIgtlServer server(serving(0, 100, simpleMotionFrame));
+  server.start();
+  IgtlTracker tracker(clientFor(server));
+  FrameSink sink;
+  tracker.start(sink.handler());
+  ASSERT_TRUE(waitFor([&] { return sink.count() >= 30; }));
+  tracker.stop();
+  const auto frames = sink.frames();
+  for (std::size_t i = 1; i < frames.size(); ++i) {  // the first may have joined mid-frame
+    expectMatchesSimpleMotion(frames[i]);
+    EXPECT_GT(frames[i].t_s, frames[i - 1].t_s);
+  }
+  EXPECT_EQ(tracker.status().link, Link::Disconnected);
+  EXPECT_EQ(tracker.stats().crc_mismatches, 0u);
+}
+
+TEST(IgtlTracker, AsksForTDataAndMapsNames) {
+  FakeIgtlServer server(serving(0, 100, simpleMotionFrame));
+  server.start();
+  IgtlTrackerOptions options = parseIgtlUri("igtl://127.0.0.1:" + std::to_string(server.port()) +
+                                            "?tdata=1&map=CRBM:flange,W:reference");
+  options.reconnect_interval_s = 0.05;
+  IgtlTracker tracker(options);
+  FrameSink sink;
+  tracker.start(sink.handler());
+  ASSERT_TRUE(waitFor([&] { return server.tdataClientCount() == 1 && sink.count() >= 20; }));
+  const auto stats = tracker.stats();
+  EXPECT_EQ(stats.messages, stats.frames) << "one TDATA message per frame";
+  const TrackerFrame f = sink.frames().back();
+  EXPECT_TRUE(f.bodies.contains("flange"));
+  EXPECT_TRUE(f.bodies.contains("reference"));
+  EXPECT_FALSE(f.bodies.contains("CRBM"));
+  const TrackerFrame truth = simpleMotionFrame(f.t_s);
+  ASSERT_TRUE(f.bodies.at("flange").has_value());
+  EXPECT_LT((f.bodies.at("flange")->X_KBody.translation() - truth.bodies.at("CRBM")->X_KBody.translation()).norm(), 1e-3);
+  tracker.stop();
+  EXPECT_TRUE(waitFor([&] { return server.clientCount() == 0; }));
+}
+
+TEST(IgtlTracker, ReportsBodiesThatAreNotSentAsNotVisible) {
+  FakeIgtlServer server(serving(0));
+  server.start();
+  IgtlTrackerOptions options = clientFor(server);
+  options.bodies = {"W", "CRBM"};
+  IgtlTracker tracker(options);
+  FrameSink sink;
+  tracker.start(sink.handler());
+  ASSERT_TRUE(waitFor([&] { return server.clientCount() == 1; }));
+  TrackerFrame f;
+  f.t_s = 100.0;
+  f.bodies["W"] = BodyObservation{core::Pose::Identity(), 0.0};
+  server.publish(f);
+  ASSERT_TRUE(waitFor([&] { return sink.count() == 1; }));
+  const TrackerFrame got = sink.frames().front();
+  EXPECT_DOUBLE_EQ(got.t_s, 100.0);
+  ASSERT_TRUE(got.bodies.contains("CRBM"));
+  EXPECT_FALSE(got.bodies.at("CRBM").has_value());
+  EXPECT_TRUE(got.bodies.at("W").has_value());
+}
+
+TEST(IgtlTracker, ReconnectsAfterAServerRestart) {
+  auto server = std::make_unique<FakeIgtlServer>(serving(0, 100, simpleMotionFrame));
+  server->start();
+  const std::uint16_t port = server->port();
+  IgtlTracker tracker(clientFor(*server));
+  FrameSink sink;
+  tracker.start(sink.handler());
+  ASSERT_TRUE(waitFor([&] { return sink.count() >= 5; }));
+  server.reset();  // the server goes away
+  ASSERT_TRUE(waitFor([&] { return tracker.status().link != Link::Connected; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));  // a few failed reconnects
+  EXPECT_EQ(tracker.status().link, Link::Failed);
+  EXPECT_FALSE(tracker.status().last_error.empty());
+  const std::size_t before = sink.count();
+  server = std::make_unique<FakeIgtlServer>(serving(port, 100, simpleMotionFrame));
+  server->start();
+  ASSERT_TRUE(waitFor([&] { return sink.count() >= before + 10; }));
+  EXPECT_EQ(tracker.stats().connections, 2u);
+  EXPECT_EQ(tracker.status().link, Link::Connected);
+}
+
+TEST(IgtlTracker, PartialReadsGiveWholeFrames) {
+  FakeIgtlServer server(serving(0, 50, simpleMotionFrame));
+  server.setChunkSize(7);
+  server.start();
+  IgtlTrackerOptions options = clientFor(server);
+  // 7-byte writes about a millisecond apart: on a loaded machine a pause between two messages of a
+  // frame can pass the default gap, which would split the frame; this test is about the bytes.
+  options.frame_gap_s = 0.05;
+  IgtlTracker tracker(options);
+  FrameSink sink;
+  tracker.start(sink.handler());
+  ASSERT_TRUE(waitFor([&] { return sink.count() >= 8; }, 10.0));
+  tracker.stop();
+  const auto frames = sink.frames();
+  for (std::size_t i = 1; i < frames.size(); ++i) expectMatchesSimpleMotion(frames[i]);
+  const IgtlTrackerStats stats = tracker.stats();
+  EXPECT_EQ(stats.refused_streams, 0u);
+  EXPECT_EQ(stats.crc_mismatches + stats.bad_bodies, 0u) << tracker.status().last_error;
+}
+
+// The bad-stream cases, each followed by good frames on the same or a new connection.
+class IgtlBadStream : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server.start();
+    tracker = std::make_unique<IgtlTracker>(clientFor(server));
+    tracker->start(sink.handler());
+    ASSERT_TRUE(waitFor([&] { return server.clientCount() == 1; }));
+  }
+  void publishAt(double t) {
+    TrackerFrame f;
+    f.t_s = t;
+    f.bodies["W"] = BodyObservation{core::makePose(core::expSO3({0, 0, 0.5}), {1, 2, 3}), 0.0};
+    server.publish(f);
+  }
+  FakeIgtlServer server{serving(0)};
+  std::unique_ptr<IgtlTracker> tracker;
+  FrameSink sink;
+};
+
+TEST_F(IgtlBadStream, CrcMismatchIsDroppedAndTheStreamGoesOn) {
+  igtl::Bytes bad = igtl::encodeTransform("W", core::Pose::Identity(), 5.0);
+  bad[igtl::kHeaderSize + 3] ^= 0x40;
+  server.sendRaw(bad);
+  publishAt(6.0);
+  ASSERT_TRUE(waitFor([&] { return sink.count() == 1; }));
+  EXPECT_DOUBLE_EQ(sink.frames().front().t_s, 6.0);
+  EXPECT_EQ(tracker->stats().crc_mismatches, 1u);
+  EXPECT_EQ(tracker->stats().connections, 1u);
+  EXPECT_NE(tracker->status().last_error.find("CRC"), std::string::npos);
+}
+
+TEST_F(IgtlBadStream, UnknownTypesAreSkippedByTheirSize) {
+  server.sendRaw(igtl::encodeMessage("IMAGE", "US", 1.0, igtl::Bytes(5000, 0xAB)));
+  server.sendRaw(igtl::encodeMessage("STRING", "note", 1.0, igtl::Bytes(10, 'x')));
+  publishAt(7.0);
+  ASSERT_TRUE(waitFor([&] { return sink.count() == 1; }));
+  EXPECT_EQ(tracker->stats().unknown_skipped, 2u);
+  EXPECT_EQ(tracker->stats().connections, 1u);
+}
+
+TEST_F(IgtlBadStream, OversizedBodyDropsTheConnectionThenReconnects) {
+  igtl::Bytes huge = igtl::encodeMessage("TDATA", "T", 1.0, {});
+  huge[42 + 3] = 0x01;  // body size 2^32 bytes
+  server.sendRaw(huge);
+  ASSERT_TRUE(waitFor([&] { return tracker->stats().refused_streams == 1; }));
+  EXPECT_NE(tracker->status().last_error.find("accepted"), std::string::npos) << tracker->status().last_error;
+  ASSERT_TRUE(waitFor([&] { return tracker->stats().connections == 2 && server.clientCount() == 1; }));
+  publishAt(8.0);
+  ASSERT_TRUE(waitFor([&] { return sink.count() == 1; }));
+}
+
+TEST_F(IgtlBadStream, GarbageDropsTheConnectionWithoutCrashing) {
+  std::mt19937 rng(3);
+  igtl::Bytes garbage(3000);
+  for (auto& b : garbage) b = static_cast<std::uint8_t>(rng());
+  garbage[0] = 0xFF;
+  server.sendRaw(garbage);
+  ASSERT_TRUE(waitFor([&] { return tracker->stats().refused_streams >= 1; }));
+  ASSERT_TRUE(waitFor([&] { return tracker->stats().connections >= 2 && server.clientCount() == 1; }));
+  publishAt(9.0);
+  ASSERT_TRUE(waitFor([&] { return sink.count() >= 1; }));
+  EXPECT_DOUBLE_EQ(sink.frames().back().t_s, 9.0);
+}
+
+TEST(IgtlTracker, UriErrorsNameThePart) {
+  EXPECT_THROW(parseIgtlUri("igtl://:18944"), std::invalid_argument);
+  EXPECT_THROW(parseIgtlUri("igtl://host:99999"), std::invalid_argument);
+  EXPECT_THROW(parseIgtlUri("igtl://host:1?tdata=yes"), std::invalid_argument);
+  EXPECT_THROW(parseIgtlUri("realman://host:1"), std::invalid_argument);
+  try {
+    parseIgtlUri("igtl://host:1?colour=red");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("colour"), std::string::npos);
+  }
+  const auto o = parseIgtlUri("igtl://tracker.local?tdata=1&resolution_ms=5");
+  EXPECT_EQ(o.host, "tracker.local");
+  EXPECT_EQ(o.port, 18944);
+  EXPECT_TRUE(o.tdata);
+  EXPECT_EQ(o.tdata_resolution_ms, 5u);
+}
+
+}  // namespace
+}  // namespace pamc::devices
