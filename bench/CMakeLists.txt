@@ -10,3 +10,5 @@ endfunction()
 
 pamc_add_benchmark(pamc_bench_pamc SOURCES PamcBench.cpp LIBS pamc::core)
 pamc_add_benchmark(pamc_bench_kinematics SOURCES KinematicsBench.cpp LIBS pamc::core)
+pamc_add_benchmark(pamc_bench_handeye SOURCES HandEyeBench.cpp LIBS pamc::core)
+pamc_add_benchmark(pamc_bench_teleop SOURCES TeleopBench.cpp LIBS pamc::core)

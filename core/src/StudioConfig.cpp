@@ -34,6 +34,8 @@ constexpr std::array kLimitKeys{
     LimitKey{"singularity_stop_condition", &SafetyLimits::singularity_stop_condition, 1.0, 1e6},
     LimitKey{"drift_position_mm", &SafetyLimits::drift_position_mm, 0.1, 100.0},
     LimitKey{"drift_rotation_deg", &SafetyLimits::drift_rotation_deg, 0.01, 45.0},
+    LimitKey{"drift_filter_ms", &SafetyLimits::drift_filter_ms, 1.0, 5000.0},
+    LimitKey{"drift_timing_ms", &SafetyLimits::drift_timing_ms, 0.0, 500.0},
     LimitKey{"alignment_tolerance_deg", &SafetyLimits::alignment_tolerance_deg, 0.1, 90.0},
     LimitKey{"alignment_done_deg", &SafetyLimits::alignment_done_deg, 0.01, 10.0},
     LimitKey{"alignment_speed_fraction", &SafetyLimits::alignment_speed_fraction, 0.01, 1.0},

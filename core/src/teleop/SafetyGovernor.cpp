@@ -124,6 +124,7 @@ GovernorOutput SafetyGovernor::stream(double t_s, const JointVector& q, const Jo
   }
   out.usage.joint_speed = v.cwiseAbs().cwiseQuotient(max_v).maxCoeff();
   out.usage.max_joint_speed_deg_s = v.cwiseAbs().maxCoeff() / kDeg;
+  camera_speed_mm_s_ = out.usage.linear_speed * limits_.max_linear_speed_mm_s;
   out.usage.condition_number = chain_.conditionNumber(q);
   q_cmd_ = q;
   v_cmd_ = v;
@@ -240,6 +241,26 @@ GovernorOutput SafetyGovernor::step(double t_s, const Pose& X_BF_target, double 
   return stream(t_s, q_new, v, notice);
 }
 
+std::optional<std::string> SafetyGovernor::driftFault(double t_s, const Pose& X_WM, const RobotFeedback& robot) {
+  const Pose X_WM_predicted = mapping_.X_WB() * chain_.forward(robot.joints) * *X_FM_;
+  const Eigen::Vector3d dp = X_WM.translation() - X_WM_predicted.translation();
+  const Eigen::Vector3d dr = logSO3(X_WM_predicted.linear().transpose() * X_WM.linear());
+  const double dt = t_s - drift_t_s_;
+  const double alpha = drift_ ? std::clamp(dt / (limits_.drift_filter_ms * 1e-3), 0.0, 1.0) : 1.0;
+  if (!drift_) drift_.emplace(dp, dr);
+  drift_->first += alpha * (dp - drift_->first);
+  drift_->second += alpha * (dr - drift_->second);
+  drift_t_s_ = t_s;
+  const double slack_mm = camera_speed_mm_s_ * limits_.drift_timing_ms * 1e-3;
+  const double position = drift_->first.norm(), rotation = drift_->second.norm();
+  if (position <= limits_.drift_position_mm + slack_mm && rotation <= limits_.drift_rotation_deg * kDeg)
+    return std::nullopt;
+  drift_.reset();
+  return format("calibration drift: the robot body is %.1f mm, %.2f deg from where the calibration puts it "
+                "(tracker or robot moved?)",
+                position, rotation / kDeg);
+}
+
 GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInput>& gripper,
                                      const RobotFeedback& robot, const std::optional<Pose>& X_WM) {
   if (estop_latched_) return halt("emergency stop", false);
@@ -286,20 +307,8 @@ GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInpu
   }
   const Pose& X_WC = accepted_->X_WC;
 
-  // Drift watchdog, with room for the motion between the robot's and the tracker's clocks.
-  if (X_FM_ && X_WM) {
-    const Pose X_WM_predicted = mapping_.X_WB() * chain_.forward(robot.joints) * *X_FM_;
-    const Deviation drift = deviationBetween(X_WM_predicted, *X_WM);
-    const double lag = std::abs(accepted_->t_s - robot.joints_t_s);
-    const double slack_mm = limits_.max_linear_speed_mm_s * lag;
-    const double slack_rad = limits_.max_angular_speed_deg_s * kDeg * lag;
-    if (drift.position_mm > limits_.drift_position_mm + slack_mm ||
-        drift.rotation_rad > limits_.drift_rotation_deg * kDeg + slack_rad)
-      return halt(format("calibration drift: the robot body is %.1f mm, %.2f deg from where the calibration puts it "
-                         "(tracker or robot moved?)",
-                         drift.position_mm, drift.rotation_rad / kDeg),
-                  true);
-  }
+  if (X_FM_ && X_WM)
+    if (const auto drift = driftFault(t_s, *X_WM, robot)) return halt(*drift, true);
 
   if (engage_pending_) {
     q_cmd_ = robot.joints;

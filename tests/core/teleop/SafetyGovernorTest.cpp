@@ -147,7 +147,7 @@ TEST(SafetyGovernor, CommandsNotAcknowledgedTurnTeleoperationOff) {
   double t = 0.0;
   for (int i = 1; i < 100; ++i) {
     t = i * kDt;
-    h.robot.joints_t_s = t;  // the robot reports, but stops acknowledging after 0.2 s
+    // The robot reports, but stops acknowledging after 0.2 s.
     out = h.governor.cycle(t, GripperInput{X_WC0, t}, h.robot);
     if (t < 0.2) h.robot.last_ack_t_s = t;
     if (out.state == TeleopState::Halted) break;
@@ -242,19 +242,28 @@ TEST(SafetyGovernor, UnreachableTargetsHoldTheLastSafeCommandAndSayWhy) {
   EXPECT_EQ(far.stream.violations, 0) << far.stream.what.front();
 }
 
-TEST(SafetyGovernor, CalibrationDriftHalts) {
+TEST(SafetyGovernor, CalibrationDriftHaltsButFrameNoiseDoesNot) {
   TeleopHarness h;
   const Pose X_FM = makePose(Eigen::Matrix3d::Identity(), {0.0, 100.0, -3.5});
   h.governor.setDriftWatch(X_FM);
   const Pose X_WC0 = engaged(h);
-  const auto bodyAt = [&](const Eigen::Vector3d& error) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.6);  // about 1 mm per frame, as relative to W
+  const auto bodyWith = [&](const Eigen::Vector3d& offset) {
     Pose X_WM = studioBase() * h.governor.chain().forward(h.robot.joints) * X_FM;
-    X_WM.translation() += error;
+    X_WM.translation() += offset + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     return X_WM;
   };
-  EXPECT_EQ(h.cycle(kDt, X_WC0, bodyAt({1.0, 0, 0})).state, TeleopState::Engaged);  // within 2 mm
-  const GovernorOutput out = h.cycle(2 * kDt, X_WC0, bodyAt({3.0, 0, 0}));             // the tracker was bumped
+  double t = 0.0;
+  for (int i = 1; i <= 600; ++i)  // 2 s of noisy frames and a 1 mm mount error: no halt
+    ASSERT_EQ(h.cycle(t = i * kDt, X_WC0, bodyWith({1.0, 0, 0})).state, TeleopState::Engaged) << "cycle " << i;
+  // The tracker is bumped by 4 mm: halted within a quarter of a second.
+  const double bumped = t;
+  GovernorOutput out;
+  while ((out = h.cycle(t += kDt, X_WC0, bodyWith({4.0, 0, 0}))).state == TeleopState::Engaged && t < bumped + 1.0) {
+  }
   EXPECT_EQ(out.state, TeleopState::Halted);
+  EXPECT_LT(t - bumped, 0.25);
   EXPECT_NE(out.halt_reason.find("calibration drift"), std::string::npos);
   EXPECT_TRUE(out.send_stop);
 }

@@ -63,7 +63,6 @@ class TeleopHarness {
     }
     if (last_seen_) in = last_seen_;
     robot.last_ack_t_s = t;
-    robot.joints_t_s = t;
     const GovernorOutput out = governor.cycle(t, in, robot, X_WM);
     audit(t, out);
     if (out.joints) robot.joints = *out.joints;

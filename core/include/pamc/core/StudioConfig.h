@@ -20,14 +20,15 @@ inline constexpr const char* kStudioFormat = "pamc-studio/1";
 
 struct StudioConfig {
   std::string robot_model = "rm65b";       // a name robotModelByName() knows
-  std::string reference_body = "W";        // tracker body names
-  std::string gripper_body = "C";
-  std::string crbm_body = "Tc";
-  // The machined CRBM mount X_FTc (the paper's value) and the camera mount X_FT.
+  std::string reference_body = "reference";  // tracker body names (the simulated studio's)
+  std::string gripper_body = "gripper";
+  std::string crbm_body = "crbm";
+  // The machined CRBM mount X_FTc (the paper's value) and the camera mount X_FT (the simulated
+  // studio's: the lens 60 mm off the flange axis, looking along the flange's -y).
   Pose X_FTc = makePose(Eigen::Matrix3d::Identity(), {0.0, 100.0, -3.5});
-  Pose X_FT = makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 80.0});
+  Pose X_FT = makePose(expSO3({-1.5707963267948966, 0.0, 0.0}), {0.0, -60.0, 40.0});
   // The body tracked on the robot for the drift watchdog, and its mount (defaults: the CRBM).
-  std::optional<std::string> drift_body = std::string("Tc");
+  std::optional<std::string> drift_body = std::string("crbm");
   std::optional<Pose> X_F_drift;           // nullopt: X_FTc
   TeleopMode teleop_mode = TeleopMode::Relative;
   double translation_scale = 1.0;

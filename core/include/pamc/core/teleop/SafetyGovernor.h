@@ -34,7 +34,6 @@ struct RobotFeedback {
   int error_code = 0;            // controller error, 0 for none
   std::string error;             // its text
   JointVector joints;            // measured joints
-  double joints_t_s = 0.0;       // when they were measured
   double last_ack_t_s = 0.0;     // when the robot last acknowledged a command
 };
 
@@ -97,6 +96,7 @@ class SafetyGovernor {
   std::optional<std::string> robotFault(double t_s, const RobotFeedback& robot) const;
   Pose clampToWorkspace(const Pose& X_BF, std::string& notice) const;
   GovernorOutput step(double t_s, const Pose& X_BF_target, double speed_fraction);
+  std::optional<std::string> driftFault(double t_s, const Pose& X_WM, const RobotFeedback& robot);
 
   SerialChain chain_;
   SafetyLimits limits_;
@@ -115,6 +115,10 @@ class SafetyGovernor {
   double t_cmd_ = 0.0;                // time of the last command
   double t_engaged_ = 0.0;            // when the current engagement started streaming
   std::optional<GripperInput> accepted_;  // last accepted gripper frame
+  // Drift watchdog: the averaged disagreement (position mm, rotation vector rad) and its time.
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> drift_;
+  double drift_t_s_ = 0.0;
+  double camera_speed_mm_s_ = 0.0;    // of the last command
 };
 
 }  // namespace pamc::core

@@ -25,9 +25,15 @@ struct SafetyLimits {
   // second (motion that lowers it is still allowed).
   double singularity_slowdown_condition = 40.0;
   double singularity_stop_condition = 80.0;
-  // Drift watchdog: tracked robot body against X_WB * X_BF * X_FM.
+  // Drift watchdog: tracked robot body against X_WB * X_BF * X_FM. A body pose relative to W
+  // carries W's rotation noise times the distance between them (about 1 mm per frame at 2 m),
+  // so the disagreement is averaged (exponentially, over drift_filter_ms) before it is judged,
+  // and the motion between the tracker's and the robot's sampling instants is allowed for at
+  // drift_timing_ms times the camera's speed.
   double drift_position_mm = 2.0;
   double drift_rotation_deg = 1.0;
+  double drift_filter_ms = 200.0;
+  double drift_timing_ms = 20.0;
   // Aligned mode: attitudes further apart than this at engagement need a confirmed alignment
   // move, made at alignment_speed_fraction of the speed caps, until within alignment_done_deg.
   double alignment_tolerance_deg = 5.0;
