@@ -3,8 +3,11 @@ add_executable(pamc-cli
   cli/CliArgs.cpp
   cli/CalibrateCommand.cpp
   cli/CompareCommand.cpp
+  cli/TrackCommand.cpp
+  cli/RobotCommand.cpp
+  cli/SimulateCommand.cpp
 )
-target_link_libraries(pamc-cli PRIVATE pamc::core pamc_warnings)
+target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc_warnings)
 
 if(PAMC_BUILD_UI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio/CMakeLists.txt)
   add_subdirectory(studio)

@@ -7,6 +7,7 @@ add_library(pamc_devices
   src/sim/GripperScript.cpp
   src/sim/SimulatedStudio.cpp
   src/sim/SimulatedDevices.cpp
+  src/sim/Scenarios.cpp
   src/session/SessionFormat.cpp
   src/session/SessionRecorder.cpp
   src/session/ReplayDevices.cpp

@@ -20,5 +20,8 @@ struct Command {
 
 int runCalibrate(const std::vector<std::string>& args);
 int runCompare(const std::vector<std::string>& args);
+int runTrack(const std::vector<std::string>& args);
+int runRobot(const std::vector<std::string>& args);
+int runSimulate(const std::vector<std::string>& args);
 
 }  // namespace pamc::cli

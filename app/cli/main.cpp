@@ -20,6 +20,15 @@ constexpr std::array kCommands{
     Command{"compare", "compare A.json B.json",
             "Print dp (mm) and dtheta (deg) between two results' base poses, eq. (6) and (7).",
             &pamc::cli::runCompare},
+    Command{"track", "track --source URI [--count N] [--timeout S] [--record SESSION.jsonl]",
+            "Print tracker frames as JSON lines: {\"t\": s, \"bodies\": {\"name\": 4x4 or null}}.",
+            &pamc::cli::runTrack},
+    Command{"robot", "robot --source URI state | movej J1 ... Jn [--speed PCT] [--timeout S]",
+            "Print the robot state (joints in degrees, flange in base) or move to joint angles in degrees.",
+            &pamc::cli::runRobot},
+    Command{"simulate", "simulate --scenario pamc|multi-pose|single-axis|small-rotation --out SAMPLES.json [--truth T.json] [--seed N] [--count N]",
+            "Capture pamc-samples/1 data in the simulated studio (--truth writes the hidden answer).",
+            &pamc::cli::runSimulate},
 };
 
 void printHelp(std::ostream& out) {

@@ -3,3 +3,4 @@ pamc_add_test(pamc_cli_tests app
   LIBS pamc::core)
 target_include_directories(pamc_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 add_dependencies(pamc_cli_tests pamc-cli)
+add_subdirectory(devices)
