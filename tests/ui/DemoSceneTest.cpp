@@ -24,7 +24,8 @@ nlohmann::json resourceJson() {
 
 TEST(DemoScene, FramesAreConsistentWithTheRobotModelAndTheCrbmMount) {
   SceneModel model;
-  const DemoSceneInfo info = loadDemoScene(model);
+  const core::StudioConfig config;
+  const DemoSceneInfo info = loadDemoScene(model, config);
   EXPECT_EQ(info.robotModel, QStringLiteral("rm65b"));
   EXPECT_FALSE(info.description.isEmpty());
 
@@ -36,20 +37,23 @@ TEST(DemoScene, FramesAreConsistentWithTheRobotModelAndTheCrbmMount) {
   const core::Pose X_WB = *model.frame("B");
   const core::Pose X_WF = *model.frame("F");
   EXPECT_TRUE(X_WF.isApprox(X_WB * chain.forward(q), 1e-12));
-  // The paper's CRBM mount: identity rotation, (0, 100, -3.5) mm.
+  // The configured mounts: the paper's CRBM (identity rotation, (0, 100, -3.5) mm) and the camera.
   const core::Pose X_FTc = X_WF.inverse() * *model.frame("Tc");
   EXPECT_TRUE(X_FTc.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-12));
   EXPECT_NEAR((X_FTc.translation() - Eigen::Vector3d(0, 100, -3.5)).norm(), 0.0, 1e-9);
+  EXPECT_TRUE((X_WF.inverse() * *model.frame("T")).isApprox(config.X_FT, 1e-12));
   EXPECT_TRUE(model.frame("W")->isApprox(core::Pose::Identity()));
-  EXPECT_TRUE(model.frame("T"));
 
   // Base, six links; the last is the flange.
   ASSERT_EQ(model.robotJointFrames().size(), 7u);
   EXPECT_TRUE((X_WB * model.robotJointFrames().back()).isApprox(X_WF, 1e-12));
   ASSERT_TRUE(model.workspaceBox());
-  ASSERT_TRUE(model.trackedBodies().count("crbm"));
-  EXPECT_TRUE(model.trackedBodies().at("crbm").X_WBody.isApprox(*model.frame("Tc")));
-  EXPECT_EQ(model.trackedBodies().at("crbm").markers_mm.size(), 4u);
+  EXPECT_EQ(model.workspaceBox()->min_B_mm, config.safety.workspace_min_mm);
+  EXPECT_EQ(model.workspaceBox()->max_B_mm, config.safety.workspace_max_mm);
+  ASSERT_TRUE(model.trackedBodies().count(config.crbm_body));
+  EXPECT_TRUE(model.trackedBodies().at(config.crbm_body).X_WBody.isApprox(*model.frame("Tc")));
+  EXPECT_EQ(model.trackedBodies().at(config.crbm_body).markers_mm.size(), 4u);
+  EXPECT_TRUE(model.trackedBodies().count(config.reference_body));
 }
 
 class DemoSceneRejects : public ::testing::Test {
@@ -62,7 +66,7 @@ class DemoSceneRejects : public ::testing::Test {
     out.close();
     SceneModel model;
     try {
-      loadDemoScene(model, path);
+      loadDemoScene(model, config_, path);
     } catch (const core::InputError& e) {
       EXPECT_TRUE(model.frames().empty()) << "a rejected file must leave the model untouched";
       const std::string message = e.what();
@@ -73,12 +77,13 @@ class DemoSceneRejects : public ::testing::Test {
     return {};
   }
   QTemporaryDir dir_;
+  core::StudioConfig config_;
 };
 
 TEST_F(DemoSceneRejects, AMissingKey) {
   nlohmann::json doc = resourceJson();
-  doc.erase("camera_in_flange");
-  EXPECT_NE(loadError(doc).find("camera_in_flange"), std::string::npos);
+  doc.erase("crbm_markers");
+  EXPECT_NE(loadError(doc).find("crbm_markers"), std::string::npos);
 }
 
 TEST_F(DemoSceneRejects, TheWrongNumberOfJoints) {
@@ -93,13 +98,25 @@ TEST_F(DemoSceneRejects, AJointBeyondItsLimit) {
   EXPECT_NE(loadError(doc).find("J3"), std::string::npos);
 }
 
-TEST_F(DemoSceneRejects, ABadPoseAndAnUnknownRobot) {
+TEST_F(DemoSceneRejects, ABadPoseAndTwoMarkers) {
   nlohmann::json doc = resourceJson();
   doc["base_in_world"][3] = {0, 0, 1, 1};
   EXPECT_NE(loadError(doc).find("base_in_world"), std::string::npos);
   doc = resourceJson();
-  doc["robot_model"] = "ur5";
-  EXPECT_NE(loadError(doc).find("ur5"), std::string::npos);
+  doc["reference_markers"] = {{0, 0, 0}, {1, 0, 0}};
+  EXPECT_NE(loadError(doc).find("reference_markers"), std::string::npos);
+}
+
+TEST(DemoScene, PostureMustMatchTheConfiguredRobot) {
+  core::StudioConfig config;
+  config.robot_model = "rm75b";  // seven joints, the resource has six angles
+  SceneModel model;
+  try {
+    loadDemoScene(model, config);
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected 7 angles"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(DemoSceneRejects, AFileThatIsNotJson) {
@@ -109,8 +126,8 @@ TEST_F(DemoSceneRejects, AFileThatIsNotJson) {
   out.write("{ \"format\": ");
   out.close();
   SceneModel model;
-  EXPECT_THROW(loadDemoScene(model, path), core::InputError);
-  EXPECT_THROW(loadDemoScene(model, dir_.filePath(QStringLiteral("missing.json"))), core::InputError);
+  EXPECT_THROW(loadDemoScene(model, config_, path), core::InputError);
+  EXPECT_THROW(loadDemoScene(model, config_, dir_.filePath(QStringLiteral("missing.json"))), core::InputError);
 }
 
 }  // namespace

@@ -140,15 +140,15 @@ TEST_F(SceneRender, MarkersWorkspaceAndGhostAppearAndGo) {
   model_.setTrackedBody("crbm", TrackedBody{translation(0, 200, 0),
                                             {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 60, 0),
                                              Eigen::Vector3d(0, 0, 60)}, true});
-  model_.setWorkspaceBox(WorkspaceBox{Eigen::Vector3d(-300, -300, -300), Eigen::Vector3d(300, 300, 300)});
-  model_.setGhostFlange(translation(0, -200, 0));
+  model_.setWorkspaceBox(WorkspaceBox{Eigen::Vector3d(-150, -150, -150), Eigen::Vector3d(150, 150, 150)});
+  model_.setGhostFlange(translation(0, -100, -100));  // inside the box, clear of its edges
   view_->setCameraPreset(CameraPreset::Front);
   render();
   auto bright = [](const QColor& c) { return c.red() > 150 && c.green() > 150 && c.blue() > 150; };
   EXPECT_TRUE(anyPixelNear(image_, at(0, 260, 0), 1, bright)) << "no marker sphere";
-  // A vertical edge of the box seen from the front: x = +300 (near side), y = -300, any z.
-  EXPECT_TRUE(colourNear(image_, at(300, -300, 150), view_->sceneStyle().workspaceColor, 2, 15)) << "no box edge";
-  const QPointF ghost = at(0, -200, 0);
+  // A vertical edge of the box seen from the front: x = +150 (near side), y = +150, any z.
+  EXPECT_TRUE(colourNear(image_, at(150, 150, 75), view_->sceneStyle().workspaceColor, 2, 15)) << "no box edge";
+  const QPointF ghost = at(0, -100, -100);
   EXPECT_FALSE(colourNear(image_, ghost, background_, 0, 6)) << "no ghost";
 
   model_.setGhostFlange(std::nullopt);

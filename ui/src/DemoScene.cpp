@@ -44,7 +44,7 @@ std::vector<Eigen::Vector3d> points(const json& value, const std::string& where)
 
 }  // namespace
 
-DemoSceneInfo loadDemoScene(SceneModel& model, const QString& path) {
+DemoSceneInfo loadDemoScene(SceneModel& model, const core::StudioConfig& config, const QString& path) {
   const std::string file = path.toStdString();
   QFile in(path);
   if (!in.open(QIODevice::ReadOnly)) throw core::InputError(file + ": cannot open: " + in.errorString().toStdString());
@@ -60,13 +60,9 @@ DemoSceneInfo loadDemoScene(SceneModel& model, const QString& path) {
     throw core::InputError(file + ": format: expected \"pamc-demo-scene/1\", got " + format.dump());
 
   const core::Pose X_WB = core::poseFromJson(member(doc, "base_in_world", file), file + ": base_in_world");
-  const core::Pose X_FTc = core::poseFromJson(member(doc, "body_in_flange", file), file + ": body_in_flange");
-  const core::Pose X_FT = core::poseFromJson(member(doc, "camera_in_flange", file), file + ": camera_in_flange");
 
-  const json& modelName = member(doc, "robot_model", file);
-  if (!modelName.is_string()) throw core::InputError(file + ": robot_model: expected a name, got " + modelName.dump());
-  const std::optional<core::SerialChain> chain = core::robotModelByName(modelName.get<std::string>());
-  if (!chain) throw core::InputError(file + ": robot_model: unknown model " + modelName.dump());
+  const std::optional<core::SerialChain> chain = core::robotModelByName(config.robot_model);
+  if (!chain) throw core::InputError("studio configuration: robot_model: unknown model \"" + config.robot_model + "\"");
 
   const json& jointsDeg = member(doc, "joints_deg", file);
   if (!jointsDeg.is_array() || static_cast<int>(jointsDeg.size()) != chain->dof())
@@ -78,11 +74,9 @@ DemoSceneInfo loadDemoScene(SceneModel& model, const QString& path) {
   if (const auto violation = chain->limitViolation(q))
     throw core::InputError(file + ": joints_deg: " + *violation);
 
-  const json& box = member(doc, "workspace_in_base", file);
-  WorkspaceBox workspace{point(member(box, "min", file + ": workspace_in_base"), file + ": workspace_in_base.min"),
-                         point(member(box, "max", file + ": workspace_in_base"), file + ": workspace_in_base.max")};
-  if ((workspace.min_B_mm.array() > workspace.max_B_mm.array()).any())
-    throw core::InputError(file + ": workspace_in_base: min exceeds max");
+  const WorkspaceBox workspace{config.safety.workspace_min_mm, config.safety.workspace_max_mm};
+  const core::Pose X_FTc = config.X_FTc;
+  const core::Pose X_FT = config.X_FT;
 
   const auto referenceMarkers = points(member(doc, "reference_markers", file), file + ": reference_markers");
   const auto crbmMarkers = points(member(doc, "crbm_markers", file), file + ": crbm_markers");
@@ -106,8 +100,8 @@ DemoSceneInfo loadDemoScene(SceneModel& model, const QString& path) {
   model.setFrame("T", X_WF * X_FT);
   model.setRobotJointFrames(std::move(X_BJ));
   model.setWorkspaceBox(workspace);
-  model.setTrackedBody("reference", TrackedBody{core::Pose::Identity(), referenceMarkers, true});
-  model.setTrackedBody("crbm", TrackedBody{X_WF * X_FTc, crbmMarkers, true});
+  model.setTrackedBody(config.reference_body, TrackedBody{core::Pose::Identity(), referenceMarkers, true});
+  model.setTrackedBody(config.crbm_body, TrackedBody{X_WF * X_FTc, crbmMarkers, true});
   return info;
 }
 

@@ -104,7 +104,7 @@ core::Pose SceneModel::X_WB() const {
   return frame(kBaseFrame).value_or(core::Pose::Identity());
 }
 
-std::vector<Eigen::Vector3d> SceneModel::pointsInWorld() const {
+std::vector<Eigen::Vector3d> SceneModel::pointsInWorld(bool includeWorkspace) const {
   std::vector<Eigen::Vector3d> points;
   for (const auto& [name, X_WFrame] : frames_) points.push_back(X_WFrame.translation());
   const core::Pose X_WB = this->X_WB();
@@ -113,7 +113,7 @@ std::vector<Eigen::Vector3d> SceneModel::pointsInWorld() const {
     points.push_back(body.X_WBody.translation());
     for (const auto& m : body.markers_mm) points.push_back(body.X_WBody * m);
   }
-  if (workspace_) {
+  if (workspace_ && includeWorkspace) {
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3d p_B((corner & 1) ? workspace_->max_B_mm.x() : workspace_->min_B_mm.x(),
                                 (corner & 2) ? workspace_->max_B_mm.y() : workspace_->min_B_mm.y(),

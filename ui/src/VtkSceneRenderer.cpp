@@ -201,7 +201,7 @@ void VtkSceneRenderer::sync(const SceneModel& model) {
   if (dirty.count(ScenePart::Ghost)) d->syncGhost(model);
 
   // The first preset waits until there is something to frame.
-  if (d->pendingPreset && !model.pointsInWorld().empty()) {
+  if (d->pendingPreset && !model.pointsInWorld(false).empty()) {
     d->applyPreset(*d->pendingPreset, model);
     d->pendingPreset.reset();
     d->followedOrigin.reset();
@@ -399,8 +399,9 @@ void VtkSceneRenderer::Impl::applyPreset(CameraPreset preset, const SceneModel& 
   const Eigen::Vector3d r = u.cross(d);
 
   // Everything that must be in the picture: the model's points and the tips of drawn axes
-  // (labels sit between the axes, so they are inside too).
-  std::vector<Eigen::Vector3d> points = model.pointsInWorld();
+  // (labels sit between the axes, so they are inside too). Not the workspace box: it is context,
+  // often far larger than the arm, and framing it would shrink what the operator watches.
+  std::vector<Eigen::Vector3d> points = model.pointsInWorld(false);
   for (const auto& [name, X_WFrame] : model.frames()) {
     const FrameStyle fs = style.frameStyle(name);
     if (!fs.visible) continue;

@@ -1,16 +1,18 @@
 #pragma once
-// The static scene pamc-studio shows before any device is connected: an illustrative studio
-// layout (tracker reference W, the robot base B, the robot model at a posture, the CRBM Tc and
-// the camera T on the flange, the workspace box), read from a JSON resource so the numbers are
-// data, not code. It is a picture of the frames, not a calibration: the status bar says so.
+// The static scene pamc-studio shows before any device is connected. What the studio
+// configuration knows (robot model, CRBM mount X_FTc, camera mount X_FT, workspace box, body
+// names) comes from a core::StudioConfig; what only a live studio would tell (where the base
+// stands in W, the robot's posture, the marker layouts) comes from a small JSON resource, so the
+// numbers are data, not code. It is a picture of the frames, not a calibration: the status bar
+// says so.
 //
-// The file (format "pamc-demo-scene/1", mm and degrees where the key says so):
-//   base_in_world, body_in_flange, camera_in_flange: 4x4 poses as in frames-and-formats.md
-//   robot_model: "rm65b" or "rm75b";  joints_deg: one angle per joint
-//   workspace_in_base: { "min": [x,y,z], "max": [x,y,z] }
+// The file (format "pamc-demo-scene/1", mm, and degrees where the key says so):
+//   base_in_world: a 4x4 pose as in frames-and-formats.md (X_WB of the picture)
+//   joints_deg: one angle per joint of the configured robot model, within its limits
 //   reference_markers, crbm_markers: marker centres [[x,y,z],...] in W and in Tc
 //   description: one line for the status bar
 
+#include "pamc/core/StudioConfig.h"
 #include "pamc/ui/SceneModel.h"
 
 #include <QString>
@@ -24,8 +26,10 @@ struct DemoSceneInfo {
   QString robotModel;
 };
 
-// Fills the model (frames W, B, F, Tc, T, the robot's link frames, the bodies "reference" and
-// "crbm", the workspace). Throws core::InputError naming the file and key on bad content.
-DemoSceneInfo loadDemoScene(SceneModel& model, const QString& path = QString::fromLatin1(kDemoSceneResource));
+// Fills the model (frames W, B, F, Tc, T, the robot's link frames, the reference and CRBM bodies
+// under the configuration's names, the workspace box). Throws core::InputError naming the file
+// and key on bad content, leaving the model untouched.
+DemoSceneInfo loadDemoScene(SceneModel& model, const core::StudioConfig& config = {},
+                            const QString& path = QString::fromLatin1(kDemoSceneResource));
 
 }  // namespace pamc::ui

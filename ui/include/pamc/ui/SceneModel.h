@@ -75,9 +75,9 @@ class SceneModel : public QObject {
   // frame("B"), or identity while the robot base is not placed.
   core::Pose X_WB() const;
 
-  // Everything the scene contains, in W: frame origins, joints, markers, the box corners, the
-  // ghost. Empty when the model is empty. Used to frame the camera.
-  std::vector<Eigen::Vector3d> pointsInWorld() const;
+  // Everything the scene contains, in W: frame origins, joints, markers, the box corners (unless
+  // excluded), the ghost. Empty when the model is empty. Used to frame the camera.
+  std::vector<Eigen::Vector3d> pointsInWorld(bool includeWorkspace = true) const;
 
  signals:
   void changed(pamc::ui::ScenePart part);
