@@ -28,4 +28,5 @@ add_test(NAME ui.studio-screenshot
 set_tests_properties(ui.render ui.studio-screenshot PROPERTIES
   LABELS ui
   SKIP_RETURN_CODE 77
+  RESOURCE_LOCK xvfb  # xvfb-run -a can pick the same display for two tests started together
   TIMEOUT 240)

@@ -74,7 +74,7 @@ void SceneFallbackWidget::refreshNow() {
   if (hasRobot) {
     const auto& joints = model.robotJointFrames();
     setRow(table_, row++, tr("robot"), model.X_WB() * joints.back().translation(),
-           tr("%n joint frame(s); position of the last", nullptr, static_cast<int>(joints.size())));
+           tr("end of the chain (last of %n joint frames)", nullptr, static_cast<int>(joints.size())));
   }
   if (hasGhost)
     setRow(table_, row++, tr("ghost"), model.X_WB() * model.ghostFlange()->translation(),
