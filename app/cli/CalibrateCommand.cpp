@@ -35,7 +35,7 @@ int runAll(const SampleSet& samples) {
     try {
       const CalibrationResult r = calibrate(samples, method);
       const Eigen::Vector3d t = r.X_WB.translation();
-      std::string note = "sigma_deg " + cell(r.uncertainty_rotation_rad * kDeg, 4);
+      std::string note = "sigma_deg " + cell(r.uncertainty_rotation_rad * kDeg, 6);
       if (r.holdout) note += ", holdout " + cell(r.holdout->position_rms_mm, 3) + " mm";
       if (r.mount_check)
         note += ", mount gap " + cell(r.mount_check->position_mm, 3) + " mm " +

@@ -36,8 +36,8 @@ Scatter scatterOf(const std::vector<Eigen::Vector3d>& omegas) {
 
 std::string degrees(double rad) {
   std::ostringstream s;
-  s.precision(rad * kRadToDeg < 10.0 ? 2 : 3);
-  s << rad * kRadToDeg << " deg";
+  s.precision(1);
+  s << std::fixed << rad * kRadToDeg << " deg";
   return s.str();
 }
 
@@ -110,13 +110,16 @@ ObservabilityReport analyseObservability(std::span<const Sample> samples,
       std::ostringstream why;
       why << "weak data: the motions rotate mostly about " << axis_where
           << " (largest rotation about any other axis " << degrees(report.second_axis_rotation_rad)
-          << "); the uncertainty is large; " << advice.str();
+          << "), which leaves parts of the mount and base poorly determined (the reported "
+             "uncertainty accounts for it); for a better answer "
+          << advice.str();
       report.warnings.push_back(why.str());
     }
     if (report.largest_rotation_rad < limits.warn_rotation_rad) {
       std::ostringstream why;
       why << "weak data: small rotations (largest between two postures "
-          << degrees(report.largest_rotation_rad) << "); tilt the flange by at least "
+          << degrees(report.largest_rotation_rad) << ", the reported uncertainty accounts for "
+             "it); for a better answer tilt the flange by at least "
           << limits.advised_rotation_deg << " degrees between postures";
       report.warnings.push_back(why.str());
     }

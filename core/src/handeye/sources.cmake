@@ -5,4 +5,5 @@ target_sources(pamc_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/HandEyeCalibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/MaximumLikelihood.cpp
   ${CMAKE_CURRENT_LIST_DIR}/Observability.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/PosePlanner.cpp
 )

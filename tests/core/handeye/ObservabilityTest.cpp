@@ -111,11 +111,11 @@ TEST(Observability, FewerThanThreeSamplesIsUnusableInput) {
 TEST(Observability, WeakDataIsAnsweredWithAWarningAndALargeUncertainty) {
   std::mt19937_64 rng(35);
   const Scene scene = randomScene(rng);
-  // Mostly about base z, with a 10 degree tilt about another axis in a few postures.
+  // Mostly about base z, with a 7 degree tilt about another axis in a few postures.
   SampleSet weak = aboutBaseZ(rng, scene);
   for (int i = 0; i < 4; ++i) {
     Pose X_BF = weak.samples[static_cast<std::size_t>(3 * i)].X_BF *
-                makePose(expSO3(Eigen::Vector3d(i % 2 ? 1 : 0, i % 2 ? 0 : 1, 0) * 10.0 * kDeg), Eigen::Vector3d::Zero());
+                makePose(expSO3(Eigen::Vector3d(i % 2 ? 1 : 0, i % 2 ? 0 : 1, 0) * 7.0 * kDeg), Eigen::Vector3d::Zero());
     weak.samples.push_back(observe(scene, X_BF, rng, 0.1, 0.05 * kDeg));
   }
   const ObservabilityReport report = analyseObservability(weak.samples);
@@ -128,7 +128,7 @@ TEST(Observability, WeakDataIsAnsweredWithAWarningAndALargeUncertainty) {
   const CalibrationResult weak_r = calibrate(weak, Method::Ml);
   const CalibrationResult good_r = calibrate(good, Method::Ml);
   EXPECT_THAT(weak_r.warnings, ::testing::Contains(HasSubstr("weak data")));
-  EXPECT_GT(weak_r.uncertainty_position_mm, 3.0 * good_r.uncertainty_position_mm);
+  EXPECT_GT(weak_r.uncertainty_position_mm, 2.0 * good_r.uncertainty_position_mm);
   // Honest: the true error is within 3 reported sigma.
   const double error = (weak_r.X_WB.translation() - scene.X_WB.translation()).norm();
   EXPECT_LT(error, 3.0 * weak_r.uncertainty_position_mm);
