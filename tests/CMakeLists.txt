@@ -1,8 +1,9 @@
 find_package(GTest 1.12 REQUIRED)
 include(GoogleTest)
 
-# pamc_add_test(NAME LABEL SOURCES... LIBS ...): one GoogleTest executable in bin/, its cases
-# registered with ctest under the layer's label.
+# pamc_add_test(NAME LABELS SOURCES... LIBS ...): one GoogleTest executable in bin/, its cases
+# registered with ctest under the layer's label. A quoted list such as "devices;property" adds
+# labels and registers the executable as a single test.
 function(pamc_add_test name label)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -10,7 +11,14 @@ function(pamc_add_test name label)
   target_compile_definitions(${name} PRIVATE
     PAMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PAMC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  list(LENGTH label label_count)
+  if(label_count EQUAL 1)
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  else()
+    # gtest_discover_tests cannot pass a list of labels: register the executable as one test.
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS "${label}")
+  endif()
 endfunction()
 
 add_subdirectory(core)
@@ -23,3 +31,7 @@ foreach(layer ${layers})
     add_subdirectory(${layer})
   endif()
 endforeach()
+
+if(PAMC_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

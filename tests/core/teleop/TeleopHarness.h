@@ -3,6 +3,7 @@
 // by the next cycle, a tracker that reports the operator's gripper pose with optional faults,
 // and a recorder that checks every streamed command against the limits.
 
+#include "StreamAudit.h"
 #include "pamc/core/teleop/SafetyGovernor.h"
 
 #include <functional>
@@ -12,8 +13,6 @@
 namespace pamc::testing {
 
 using namespace pamc::core;
-
-inline constexpr double kDeg = std::numbers::pi / 180.0;
 
 inline JointVector homeJoints() {
   JointVector q(6);
@@ -27,24 +26,10 @@ inline Pose studioBase() {  // X_WB: the robot base about 2 m from the reference
 }
 inline Pose cameraMount() { return makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 80.0}); }
 
-// Violations of the limits found in a stream of commands.
-struct StreamAudit {
-  int commands = 0;
-  int violations = 0;
-  int stops = 0;  // commands that repeat the previous target
-  std::vector<std::string> what;
-  double max_joint_speed_ratio = 0.0;
-
-  void note(const std::string& text) {
-    ++violations;
-    if (what.size() < 10) what.push_back(text);
-  }
-};
-
 class TeleopHarness {
  public:
   TeleopHarness(const SafetyLimits& limits = {}, const Pose& X_WB = studioBase())
-      : governor(rm65b(), limits, X_WB, cameraMount()), X_WB_(X_WB) {
+      : governor(rm65b(), limits, X_WB, cameraMount()), stream(governor.chain(), limits, cameraMount()), X_WB_(X_WB) {
     robot.connected = true;
     robot.joints = homeJoints();
   }
@@ -69,52 +54,7 @@ class TeleopHarness {
     return out;
   }
 
-  void audit(double t, const GovernorOutput& out) {
-    if (!out.joints) {
-      has_prev_ = false;
-      return;
-    }
-    const SerialChain& chain = governor.chain();
-    const SafetyLimits& L = governor.limits();
-    const JointVector& q = *out.joints;
-    ++stream.commands;
-    for (int j = 0; j < chain.dof(); ++j) {
-      const DhJoint& joint = chain.joints()[j];
-      if (q[j] < joint.min_rad || q[j] > joint.max_rad) stream.note("joint limit J" + std::to_string(j + 1));
-    }
-    const Pose X_BT = chain.forward(q) * cameraMount();
-    const Eigen::Vector3d p = X_BT.translation();
-    const double floor = std::max(L.workspace_min_mm.z(), L.floor_z_mm + L.floor_clearance_mm);
-    if ((p.array() < L.workspace_min_mm.array() - 1e-6).any() || (p.array() > L.workspace_max_mm.array() + 1e-6).any() ||
-        p.z() < floor - 1e-6)
-      stream.note("workspace at t=" + std::to_string(t));
-    if (has_prev_) {
-      const double dt = t - prev_t_;
-      const JointVector v = (q - prev_q_) / dt;
-      const JointVector v_max = L.joint_speed_fraction * chain.maxSpeeds();
-      const double ratio = v.cwiseAbs().cwiseQuotient(v_max).maxCoeff();
-      stream.max_joint_speed_ratio = std::max(stream.max_joint_speed_ratio, ratio);
-      if (ratio > 1.0 + 1e-9) stream.note("joint speed x" + std::to_string(ratio) + " at t=" + std::to_string(t));
-      // A stop (the same target again) is exempt: it is the governor refusing to move on.
-      const bool stop = v.isZero();
-      if (stop && has_prev_v_ && !prev_v_.isZero()) ++stream.stops;
-      if (has_prev_v_ && !stop &&
-          ((v - prev_v_).cwiseAbs().maxCoeff() / dt > L.max_joint_acceleration_deg_s2 * kDeg * (1 + 1e-6)))
-        stream.note("joint acceleration at t=" + std::to_string(t));
-      const Pose X_BT_prev = chain.forward(prev_q_) * cameraMount();
-      if ((X_BT.translation() - X_BT_prev.translation()).norm() / dt > L.max_linear_speed_mm_s * (1 + 1e-6))
-        stream.note("linear speed at t=" + std::to_string(t));
-      if (rotationAngle(X_BT_prev.linear().transpose() * X_BT.linear()) / dt > L.max_angular_speed_deg_s * kDeg * (1 + 1e-6))
-        stream.note("angular speed at t=" + std::to_string(t));
-      prev_v_ = v;
-      has_prev_v_ = true;
-    } else {
-      has_prev_v_ = false;
-    }
-    prev_q_ = q;
-    prev_t_ = t;
-    has_prev_ = true;
-  }
+  void audit(double t, const GovernorOutput& out) { stream.check(t, out.joints); }
 
   SafetyGovernor governor;
   RobotFeedback robot;
@@ -123,9 +63,6 @@ class TeleopHarness {
  private:
   Pose X_WB_;
   std::optional<GripperInput> last_seen_;
-  bool has_prev_ = false, has_prev_v_ = false;
-  JointVector prev_q_, prev_v_;
-  double prev_t_ = 0.0;
 };
 
 }  // namespace pamc::testing
