@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -51,17 +52,34 @@ TEST(SimulatedDevices, TrackerAndRobotShareOneStudio) {
   EXPECT_NE(robot->status().last_error.find("0x1002"), std::string::npos) << robot->status().last_error;
   EXPECT_TRUE(robot->clearError());
 
-  // The CRBM the tracker sees follows the robot's flange.
+  // The CRBM the tracker sees follows the robot's flange: the median over 150 frames taken after
+  // the arrival (one frame alone carries about 1 mm of noise from W's rotation noise, and glitches).
   const auto state = robot->latestState();
   ASSERT_TRUE(state);
-  std::optional<core::Pose> X_WTc;
-  ASSERT_TRUE(waitFor([&] {
+  std::size_t arrived_at;
+  {
     std::lock_guard lock(mutex);
-    X_WTc = bodyInReference(frames.back(), kCrbmBody, kReferenceBody);
-    return X_WTc.has_value();
-  }, 2000ms));
+    arrived_at = frames.size();
+  }
+  ASSERT_TRUE(waitFor([&] { std::lock_guard lock(mutex); return frames.size() >= arrived_at + 150; }, 5000ms));
+  std::vector<double> xs, ys, zs;
+  {
+    std::lock_guard lock(mutex);
+    for (std::size_t i = arrived_at; i < frames.size(); ++i)
+      if (const auto X_WTc = bodyInReference(frames[i], kCrbmBody, kReferenceBody)) {
+        xs.push_back(X_WTc->translation().x());
+        ys.push_back(X_WTc->translation().y());
+        zs.push_back(X_WTc->translation().z());
+      }
+  }
+  ASSERT_GT(xs.size(), 50u);
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const Eigen::Vector3d seen(median(xs), median(ys), median(zs));
   const auto truth = runner->withStudio([](SimulatedStudio& s) { return s.truth(); });
-  EXPECT_LT((X_WTc->translation() - (truth.X_WB * state->X_BF * truth.X_FTc).translation()).norm(), 1.0);
+  EXPECT_LT((seen - (truth.X_WB * state->X_BF * truth.X_FTc).translation()).norm(), 1.0);
 
   tracker->stop();
   std::size_t count;
