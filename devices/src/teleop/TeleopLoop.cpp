@@ -40,9 +40,11 @@ void TeleopLoop::start() {
   robot_->start([](const RobotState&) {});
   tracker_->start([this](const TrackerFrame& frame) {
     std::lock_guard lock(mutex_);
-    if (mailbox_) ++status_.dropped_frames;
-    mailbox_ = frame;
-    mailbox_arrival_s_ = clock_->now();
+    if (frames_.size() >= kQueueCapacity) {
+      ++status_.dropped_frames;
+      frames_.pop_front();
+    }
+    frames_.emplace_back(frame, clock_->now());
     wake_.notify_one();
   });
   thread_ = std::thread([this] { run(); });
@@ -109,33 +111,35 @@ void TeleopLoop::run() {
   std::unique_lock lock(mutex_);
   while (running_) {
     wake_.wait_for(lock, std::chrono::duration<double>(idle_period_s_),
-                   [this] { return !running_ || mailbox_ || !actions_.empty(); });
+                   [this] { return !running_ || !frames_.empty() || !actions_.empty(); });
     if (!running_) break;
+    std::optional<std::pair<TrackerFrame, double>> frame;
+    if (!frames_.empty()) {
+      frame = std::move(frames_.front());
+      frames_.pop_front();
+    }
     lock.unlock();
-    cycle();
+    cycle(frame);
     lock.lock();
   }
 }
 
-void TeleopLoop::cycle() {
-  std::optional<TrackerFrame> frame;
-  double arrival_s = 0.0;
+void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& frame) {
   std::deque<std::function<void(core::SafetyGovernor&)>> actions;
   {
     std::lock_guard lock(mutex_);
-    frame = std::exchange(mailbox_, std::nullopt);
-    arrival_s = mailbox_arrival_s_;
     actions.swap(actions_);
   }
   for (auto& action : actions) action(governor_);
 
   std::optional<core::Pose> X_WM;
+  const double arrival_s = frame ? frame->second : 0.0;
   if (frame) {
     // The gripper and the reference from the same frame only; a frame without both leaves the
     // last sighting to age.
-    if (const auto X_WC = bodyInReference(*frame, config_.gripper_body, config_.reference_body))
+    if (const auto X_WC = bodyInReference(frame->first, config_.gripper_body, config_.reference_body))
       gripper_ = core::GripperInput{*X_WC, arrival_s};
-    if (config_.drift_body) X_WM = bodyInReference(*frame, *config_.drift_body, config_.reference_body);
+    if (config_.drift_body) X_WM = bodyInReference(frame->first, *config_.drift_body, config_.reference_body);
   }
 
   core::RobotFeedback feedback;

@@ -13,8 +13,9 @@
 //
 // Threading: every public method may be called from any thread. Operator actions are queued
 // and applied by the loop thread at its next cycle, except emergencyStop(), which also sends the
-// robot's immediate stop from the caller's thread at once. The tracker handler only copies the
-// frame into a one-slot mailbox (a frame replaced before the loop took it counts as dropped).
+// robot's immediate stop from the caller's thread at once. The tracker handler only queues a
+// copy of the frame; the loop runs one cycle per frame, in order, so a burst of late frames is
+// caught up rather than skipped (a frame that finds the queue full counts as dropped).
 
 #include "pamc/core/StudioConfig.h"
 #include "pamc/core/teleop/SafetyGovernor.h"
@@ -44,7 +45,7 @@ struct TeleopStatus {
   double cycle_rate_hz = 0.0;                     // governor cycles per second, last second
   std::uint64_t cycles = 0;
   std::uint64_t frames = 0;                       // tracker frames taken by the loop
-  std::uint64_t dropped_frames = 0;               // replaced in the mailbox before being taken
+  std::uint64_t dropped_frames = 0;               // lost because the queue was full
   std::uint64_t streamed = 0;                     // targets sent to the robot
   double last_latency_ms = 0.0;                   // frame arrival to target computed
 };
@@ -80,7 +81,7 @@ class TeleopLoop {
 
  private:
   void run();
-  void cycle();
+  void cycle(const std::optional<std::pair<TrackerFrame, double>>& frame);
   void post(std::function<void(core::SafetyGovernor&)> action);
 
   std::shared_ptr<Tracker> tracker_;
@@ -93,8 +94,8 @@ class TeleopLoop {
 
   mutable std::mutex mutex_;       // guards everything below
   std::condition_variable wake_;
-  std::optional<TrackerFrame> mailbox_;
-  double mailbox_arrival_s_ = 0.0;
+  static constexpr std::size_t kQueueCapacity = 64;
+  std::deque<std::pair<TrackerFrame, double>> frames_;  // frame, arrival time
   std::deque<std::function<void(core::SafetyGovernor&)>> actions_;
   TeleopStatus status_;
   std::vector<HaltEvent> halts_;
