@@ -36,8 +36,29 @@ TEST(MainWindowOffscreen, ConstructsWithTheSceneViewFallingBackAndAStatusBar) {
     ASSERT_NE(action, nullptr) << name;
     EXPECT_FALSE(action->isEnabled()) << name;
   }
+  auto* show = window.findChild<QMenu*>(QStringLiteral("menuShow"));
+  ASSERT_NE(show, nullptr);
+  EXPECT_FALSE(show->isEnabled());
   window.setCalibrationStatus(QStringLiteral("X_WB from pamc, just now"));
   EXPECT_EQ(calibration->text(), QStringLiteral("X_WB from pamc, just now"));
+}
+
+TEST(MainWindowOffscreen, ShowTogglesChangeTheViewStyleOnly) {
+  MainWindow window;
+  window.sceneModel()->setFrame("Tc", core::Pose::Identity());
+  auto* tc = window.findChild<QAction*>(QStringLiteral("actionShowFrameTc"));
+  auto* workspace = window.findChild<QAction*>(QStringLiteral("actionShowWorkspace"));
+  ASSERT_NE(tc, nullptr);
+  ASSERT_NE(workspace, nullptr);
+  EXPECT_TRUE(tc->isChecked());
+  tc->setChecked(false);
+  workspace->setChecked(false);
+  EXPECT_FALSE(window.sceneView()->sceneStyle().frameStyle("Tc").visible);
+  EXPECT_TRUE(window.sceneView()->sceneStyle().frameStyle("W").visible);
+  EXPECT_FALSE(window.sceneView()->sceneStyle().workspaceVisible);
+  EXPECT_TRUE(window.sceneModel()->frame("Tc"));
+  tc->setChecked(true);
+  EXPECT_TRUE(window.sceneView()->sceneStyle().frameStyle("Tc").visible);
 }
 
 TEST(MainWindowOffscreen, PanelsDockAndAppearUnderViewPanels) {

@@ -215,6 +215,23 @@ TEST_F(SceneRender, LetterKeysLeaveTheCameraAloneAndTheMouseRotatesIt) {
   EXPECT_GT(std::hypot(moved.x() - tip.x(), moved.y() - tip.y()), 20.0) << "the drag did not rotate the camera";
 }
 
+TEST_F(SceneRender, StyleHidesAFrameWithoutTouchingTheModel) {
+  model_.setFrame("W", core::Pose::Identity());
+  model_.setFrame("F", translation(0, 120, 0));
+  view_->setCameraPreset(CameraPreset::Top);
+  render();
+  ASSERT_TRUE(colourNear(image_, at(100, 0, 0), kRed));
+  SceneStyle style = view_->sceneStyle();
+  FrameStyle w = style.frameStyle("W");
+  w.visible = false;
+  style.frames["W"] = w;
+  view_->setSceneStyle(style);
+  render();
+  EXPECT_TRUE(colourNear(image_, at(100, 0, 0), background_, 2, 2)) << "W still drawn";
+  EXPECT_TRUE(colourNear(image_, at(50, 120, 0), kRed)) << "F disappeared too";
+  EXPECT_TRUE(model_.frame("W"));
+}
+
 TEST_F(SceneRender, SurvivesBeingMovedIntoAnotherWindow) {
   model_.setFrame("W", core::Pose::Identity());
   view_->setCameraPreset(CameraPreset::Top);

@@ -13,6 +13,8 @@
 #include <QMessageBox>
 #include <QStatusBar>
 
+#include <functional>
+
 namespace pamc::ui {
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -88,6 +90,43 @@ void MainWindow::createActions() {
   connect(view_, &SceneView::fallbackActivated, this, [front, top, oblique, follow] {
     for (QAction* a : {front, top, oblique, follow}) a->setEnabled(false);
   });
+
+  // What is drawn is view state (SceneStyle), never a change to the scene's data.
+  view->addSeparator();
+  QMenu* shown = view->addMenu(tr("&Show"));
+  shown->setObjectName(QStringLiteral("menuShow"));
+  auto addToggle = [this, shown](const QString& text, const QString& objectName, bool checked,
+                                 std::function<void(SceneStyle&, bool)> apply) {
+    QAction* action = shown->addAction(text);
+    action->setObjectName(objectName);
+    action->setCheckable(true);
+    action->setChecked(checked);
+    connect(action, &QAction::toggled, this, [this, apply](bool on) {
+      SceneStyle style = view_->sceneStyle();
+      apply(style, on);
+      view_->setSceneStyle(style);
+    });
+  };
+  for (const char* name : {"W", "B", "F", "Tc", "T", "C"}) {
+    const std::string frame = name;
+    addToggle(tr("Frame %1").arg(QString::fromLatin1(name)), QStringLiteral("actionShowFrame") + QString::fromLatin1(name),
+              view_->sceneStyle().frameStyle(frame).visible, [frame](SceneStyle& style, bool on) {
+                FrameStyle fs = style.frameStyle(frame);
+                fs.visible = on;
+                style.frames[frame] = fs;
+              });
+  }
+  shown->addSeparator();
+  addToggle(tr("Robot"), QStringLiteral("actionShowRobot"), view_->sceneStyle().robotVisible,
+            [](SceneStyle& style, bool on) { style.robotVisible = on; });
+  addToggle(tr("Tracked Bodies"), QStringLiteral("actionShowBodies"), view_->sceneStyle().bodiesVisible,
+            [](SceneStyle& style, bool on) { style.bodiesVisible = on; });
+  addToggle(tr("Workspace Box"), QStringLiteral("actionShowWorkspace"), view_->sceneStyle().workspaceVisible,
+            [](SceneStyle& style, bool on) { style.workspaceVisible = on; });
+  addToggle(tr("Commanded Pose (Ghost)"), QStringLiteral("actionShowGhost"), view_->sceneStyle().ghostVisible,
+            [](SceneStyle& style, bool on) { style.ghostVisible = on; });
+  shown->setEnabled(view_->is3DActive());
+  connect(view_, &SceneView::fallbackActivated, shown, [shown] { shown->setEnabled(false); });
 
   view->addSeparator();
   panelsMenu_ = view->addMenu(tr("&Panels"));
