@@ -1,6 +1,6 @@
 #include "pamc/core/Formats.h"
 
-#include "pamc/core/Errors.h"
+#include "JsonReading.h"
 
 #include <nlohmann/json.hpp>
 
@@ -17,55 +17,9 @@
 namespace pamc::core {
 namespace {
 
-using nlohmann::json;
+using namespace json_reading;
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-[[noreturn]] void reject(const std::string& where, const std::string& what) {
-  throw InputError(where + ": " + what);
-}
-
-// A short, single-line rendering of a JSON value for error messages.
-std::string shown(const json& value) {
-  std::string text = value.dump();
-  if (text.size() > 60) text = text.substr(0, 57) + "...";
-  return text;
-}
-
-// The location of a key below `where`: "file:" + "samples" -> "file: samples",
-// "file: samples[3]" + "time" -> "file: samples[3].time".
-std::string child(const std::string& where, const std::string& key) {
-  return where + (where.back() == ':' ? " " : ".") + key;
-}
-
-const json& member(const json& object, const char* key, const std::string& where) {
-  if (!object.is_object()) reject(where, "expected an object, got " + shown(object));
-  const auto it = object.find(key);
-  if (it == object.end()) reject(child(where, key), "missing key");
-  return *it;
-}
-
-double finiteNumber(const json& value, const std::string& where) {
-  if (!value.is_number()) reject(where, "expected a finite number, got " + shown(value));
-  const double x = value.get<double>();
-  if (!std::isfinite(x)) reject(where, "expected a finite number, got " + shown(value));
-  return x;
-}
-
-std::string text(const json& value, const std::string& where) {
-  if (!value.is_string()) reject(where, "expected a string, got " + shown(value));
-  return value.get<std::string>();
-}
-
-// Checks the document's kind; returns the location prefix of its top-level keys ("file:").
-std::string expectFormat(const json& doc, const char* format, const std::string& source) {
-  const std::string top = source + ":";
-  if (!doc.is_object()) reject(source, "expected a JSON object at top level, got " + shown(doc));
-  const std::string found = text(member(doc, "format", top), child(top, "format"));
-  if (found != format)
-    reject(child(top, "format"), "expected \"" + std::string(format) + "\", got \"" + found + "\"");
-  return top;
-}
 
 }  // namespace
 
