@@ -10,7 +10,10 @@ pamc_add_test(pamc-ui-tests ui
     MainWindowTest.cpp
     SceneModelTest.cpp
     SceneViewFallbackTest.cpp
+    StudioCommandLineTest.cpp
   LIBS pamc::ui Qt6::Test)
+target_compile_definitions(pamc-ui-tests PRIVATE PAMC_STUDIO_EXE="$<TARGET_FILE:pamc-studio>")
+add_dependencies(pamc-ui-tests pamc-studio)
 
 add_executable(pamc-ui-render-tests
   RenderTestMain.cpp
