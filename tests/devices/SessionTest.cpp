@@ -1,10 +1,12 @@
 #include "pamc/core/Errors.h"
 #include "pamc/devices/session/ReplayDevices.h"
 #include "pamc/devices/session/SessionRecorder.h"
+#include "pamc/devices/sim/SimulatedDevices.h"
 #include "pamc/devices/sim/SimulatedStudio.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -178,4 +180,27 @@ TEST(Session, StopInterruptsAReplay) {
   const int seen = n;
   std::this_thread::sleep_for(20ms);
   EXPECT_EQ(n, seen);
+}
+
+// The decorators record everything the device delivers, flushed, while it runs.
+TEST(Session, RecordingDecoratorsWriteWhatTheDevicesDeliver) {
+  const auto path = tempFile("decorated.jsonl");
+  auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{}, 5.0);
+  auto recorder = std::make_shared<SessionRecorder>(path);
+  auto tracker = recordingTracker(runner->tracker(), recorder);
+  auto robot = recordingRobot(runner->robot(), recorder);
+  std::atomic<int> frames{0}, states{0};
+  tracker->start([&](const TrackerFrame&) { ++frames; });
+  robot->start([&](const RobotState&) { ++states; });
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  while ((frames < 100 || states < 5) && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(2ms);
+  tracker->stop();
+  robot->stop();
+  EXPECT_TRUE(robot->moveJoints({0.1, -0.3, 1.7, 0.0, 1.2, 0.0}, 0.5)) << robot->status().last_error;
+  const Session read = readSession(path);
+  EXPECT_EQ(static_cast<int>(read.frames.size()), frames.load());
+  EXPECT_EQ(static_cast<int>(read.states.size()), states.load());
+  EXPECT_EQ(recorder->linesWritten(), 1 + read.frames.size() + read.states.size());
+  EXPECT_TRUE(recorder->error().empty());
+  EXPECT_NE(tracker->describe().find("recording"), std::string::npos);
 }

@@ -8,7 +8,8 @@
 // the flange (multi-pose calibration) and the handheld gripper C moved by a GripperScript or set
 // from outside. The tracker samples every body at its rate with per-body noise in the body frame,
 // latency, occlusions and rare glitches; the robot (a core::SerialChain) follows planned moves
-// and streamed targets within its joint speed limits and reports with encoder noise.
+// and streamed targets within its joint speed limits (constant joint velocity, all joints of a
+// planned move arriving together; accelerations are not modelled) and reports with encoder noise.
 //
 // Deterministic and single-threaded: nothing happens until step(dt) advances simulated time, and
 // every random draw comes from generators seeded by StudioConfig::seed. SimulatedStudioRunner
@@ -106,6 +107,8 @@ class SimulatedStudio {
   // and say why in *why.
   bool moveJoints(const std::vector<double>& joints_rad, double speed_fraction, std::string* why = nullptr);
   bool streamJoints(const std::vector<double>& joints_rad, std::string* why = nullptr);
+  // Ends any move where the arm is. The simulation has no acceleration model, so the immediate
+  // and the slow stop of the Robot interface both stop at once.
   void stopMotion();
   void clearError() { error_code_ = 0; }
   bool moving() const { return mode_ != Mode::Idle; }
