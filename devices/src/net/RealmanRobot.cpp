@@ -94,14 +94,16 @@ struct RealmanRobot::Impl {
     waker.wake();
   }
 
-  void handleReply(const std::string& text, double now) {
+  // Returns whether the reply answers the outstanding state poll: a state, or an unusable reply
+  // (most likely a broken state), so that polling goes on.
+  bool handleReply(const std::string& text, double now) {
     realman::Reply reply;
     std::string why;
     if (!realman::parseReply(text, reply, &why)) {
       std::lock_guard lock(mutex);
       ++counters.bad_replies;
       state.last_error = "bad reply from the controller: " + why;
-      return;
+      return true;
     }
     std::optional<RobotState> publish;
     {
@@ -161,6 +163,7 @@ struct RealmanRobot::Impl {
         state.last_error = "state handler threw";
       }
     }
+    return reply.kind == realman::ReplyKind::ArmState;
   }
 
   void lose(const std::string& why) {
@@ -235,8 +238,7 @@ struct RealmanRobot::Impl {
         }
         for (const std::string& object : objects) {
           last_rx = now;
-          if (object.find("current_arm_state") != std::string::npos) outstanding = false;
-          handleReply(object, now);
+          if (handleReply(object, now)) outstanding = false;
         }
       }
       if (now - last_rx > reply_timeout)

@@ -95,9 +95,13 @@ TEST(IgtlTracker, AsksForTDataAndMapsNames) {
   IgtlTracker tracker(options);
   FrameSink sink;
   tracker.start(sink.handler());
-  ASSERT_TRUE(waitFor([&] { return server.tdataClientCount() == 1 && sink.count() >= 20; }));
-  const auto stats = tracker.stats();
-  EXPECT_EQ(stats.messages, stats.frames) << "one TDATA message per frame";
+  // Until the server has read STT_TDATA it sends TRANSFORMs (several messages per frame).
+  ASSERT_TRUE(waitFor([&] { return server.tdataClientCount() == 1; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const auto before = tracker.stats();
+  ASSERT_TRUE(waitFor([&] { return tracker.stats().frames >= before.frames + 20; }));
+  const auto after = tracker.stats();
+  EXPECT_EQ(after.messages - before.messages, after.frames - before.frames) << "one TDATA message per frame";
   const TrackerFrame f = sink.frames().back();
   EXPECT_TRUE(f.bodies.contains("flange"));
   EXPECT_TRUE(f.bodies.contains("reference"));

@@ -6,7 +6,8 @@
 // tests, which also use its hooks to send raw bytes (garbage, bad CRCs, unknown types, oversized
 // bodies), to cut what it sends into small pieces, and to drop its clients.
 //
-// Usage: FakeIgtlServer s({.port = 0, .rate_hz = 100, .source = f}); s.start(); ... s.port() ...
+// Usage: FakeIgtlServerOptions o; o.source = simpleMotionFrame; FakeIgtlServer s(o); s.start();
+// then connect to s.port().
 // Threading: one thread of its own; every method may be called from any thread.
 
 #include "pamc/devices/Tracker.h"

@@ -11,7 +11,8 @@
 // Test hooks: pretty-printed replies, replies cut into small writes, silence (connected but not
 // answering), injected errors, dropping the clients.
 //
-// Usage: FakeRealmanController c({.port = 0}); c.start(); ... realman://127.0.0.1:c.port() ...
+// Usage: FakeRealmanController c(FakeRealmanOptions{}); c.start(); then realman://127.0.0.1:PORT
+// with PORT = c.port().
 // Threading: one thread of its own; every method may be called from any thread.
 
 #include "pamc/core/kinematics/SerialChain.h"
