@@ -6,6 +6,8 @@ add_executable(pamc-cli
   cli/TrackCommand.cpp
   cli/RobotCommand.cpp
   cli/SimulateCommand.cpp
+  cli/FakeTrackerCommand.cpp
+  cli/FakeRobotCommand.cpp
 )
 target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc_warnings)
 

@@ -23,5 +23,7 @@ int runCompare(const std::vector<std::string>& args);
 int runTrack(const std::vector<std::string>& args);
 int runRobot(const std::vector<std::string>& args);
 int runSimulate(const std::vector<std::string>& args);
+int runFakeTracker(const std::vector<std::string>& args);
+int runFakeRobot(const std::vector<std::string>& args);
 
 }  // namespace pamc::cli

@@ -29,6 +29,12 @@ constexpr std::array kCommands{
     Command{"simulate", "simulate --scenario pamc|multi-pose|single-axis|small-rotation --out SAMPLES.json [--truth T.json] [--seed N] [--count N]",
             "Capture pamc-samples/1 data in the simulated studio (--truth writes the hidden answer).",
             &pamc::cli::runSimulate},
+    Command{"fake-tracker", "fake-tracker [--port P] [--source URI|simple] [--rate HZ] [--host H] [--duration S]",
+            "Serve a tracker (default sim://) over OpenIGTLink: TRANSFORM, or TDATA after STT_TDATA.",
+            &pamc::cli::runFakeTracker},
+    Command{"fake-robot", "fake-robot [--port P] [--model rm65b|rm75b] [--joints J1,...] [--pretty] [--duration S]",
+            "Run a simulated Realman controller speaking its JSON/TCP protocol.",
+            &pamc::cli::runFakeRobot},
 };
 
 void printHelp(std::ostream& out) {

@@ -3,6 +3,8 @@
 #include "pamc/core/Errors.h"
 #include "pamc/devices/session/ReplayDevices.h"
 #include "pamc/devices/sim/SimulatedDevices.h"
+#include "pamc/devices/net/IgtlTracker.h"
+#include "pamc/devices/net/RealmanRobot.h"
 
 #include <charconv>
 #include <cmath>
@@ -54,6 +56,16 @@ std::shared_ptr<const Session> sessionFrom(const DeviceUri& uri, double& speed) 
   speed = uri.number("speed").value_or(1.0);
   if (speed < 0.0) throw core::InputError(uri.text + ": speed must be >= 0 (0 plays as fast as possible)");
   return std::make_shared<const Session>(readSession(uri.target));
+}
+
+// The network drivers parse their own URIs; their std::invalid_argument becomes an InputError.
+template <typename Parse>
+auto networkOptions(const std::string& text, Parse parse) {
+  try {
+    return parse(text);
+  } catch (const std::invalid_argument& e) {
+    throw core::InputError(e.what());
+  }
 }
 
 }  // namespace
@@ -138,7 +150,8 @@ std::shared_ptr<Tracker> openTracker(const std::string& text, DeviceContext& con
     auto session = sessionFrom(uri, speed);
     return makeReplayTracker(std::move(session), speed, text);
   }
-  throw core::InputError(text + ": unknown tracker source \"" + uri.scheme + "\" (expected sim:// or replay://)");
+  if (uri.scheme == "igtl") return std::make_shared<IgtlTracker>(networkOptions(text, parseIgtlUri));
+  throw core::InputError(text + ": unknown tracker source \"" + uri.scheme + "\" (expected sim://, replay:// or igtl://)");
 }
 
 std::shared_ptr<Robot> openRobot(const std::string& text, DeviceContext& context) {
@@ -149,7 +162,8 @@ std::shared_ptr<Robot> openRobot(const std::string& text, DeviceContext& context
     auto session = sessionFrom(uri, speed);
     return makeReplayRobot(std::move(session), speed, text);
   }
-  throw core::InputError(text + ": unknown robot source \"" + uri.scheme + "\" (expected sim:// or replay://)");
+  if (uri.scheme == "realman") return std::make_shared<RealmanRobot>(networkOptions(text, parseRealmanUri));
+  throw core::InputError(text + ": unknown robot source \"" + uri.scheme + "\" (expected sim://, replay:// or realman://)");
 }
 
 }  // namespace pamc::devices

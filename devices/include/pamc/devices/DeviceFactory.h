@@ -2,6 +2,8 @@
 // Opens a tracker or a robot from a source URI, the one place that knows every kind of device:
 //   sim://[?seed=N&rate=HZ&motion=NAME&grbm=1&speed=X]   the simulated studio
 //   replay://PATH[?speed=S]                               a recorded pamc-session/1 file
+//   igtl://HOST[:PORT][?tdata=1&map=DEV:BODY,...]         an OpenIGTLink tracking server (net/IgtlTracker.h)
+//   realman://HOST[:PORT][?poll_ms=N]                     a Realman arm over JSON/TCP (net/RealmanRobot.h)
 // A DeviceContext shared by the calls lets a sim:// tracker and a sim:// robot observe the same
 // studio (the first sim:// URI's options create it). Adding a kind of device means one branch
 // in openTracker()/openRobot() in DeviceFactory.cpp.

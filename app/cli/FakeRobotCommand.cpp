@@ -1,0 +1,67 @@
+#include "CliArgs.h"
+#include "CliNumbers.h"
+#include "Commands.h"
+
+#include "pamc/devices/net/FakeRealmanController.h"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+namespace pamc::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void onRobotSignal(int) { g_interrupted = true; }
+
+}  // namespace
+
+// A simulated Realman controller on a TCP port (FakeRealmanController). Runs until SIGINT/SIGTERM
+// or --duration; prints {"port": P} on stdout once it listens (useful with --port 0).
+int runFakeRobot(const std::vector<std::string>& args) {
+  const CliArgs options(args, {"--port", "--host", "--model", "--joints", "--duration"}, {"--pretty"});
+  if (!options.positional().empty()) throw UsageError("fake-robot: unexpected argument " + options.positional().front());
+  const double port = parseNumber(options.value("--port").value_or("8080"), "fake-robot --port");
+  if (port < 0 || port > 65535 || port != static_cast<int>(port))
+    throw UsageError("fake-robot --port: expected 0 to 65535, got \"" + *options.value("--port") + "\"");
+  const double duration = parseNumber(options.value("--duration").value_or("0"), "fake-robot --duration");
+
+  devices::FakeRealmanOptions controller_options;
+  controller_options.host = options.value("--host").value_or("127.0.0.1");
+  controller_options.port = static_cast<std::uint16_t>(port);
+  controller_options.model = options.value("--model").value_or("rm65b");
+  if (const auto joints = options.value("--joints")) {  // comma-separated degrees
+    std::stringstream in(*joints);
+    for (std::string word; std::getline(in, word, ',');)
+      controller_options.initial_joints_rad.push_back(parseNumber(word, "fake-robot --joints") * std::numbers::pi / 180.0);
+  }
+  std::unique_ptr<devices::FakeRealmanController> controller;
+  try {
+    controller = std::make_unique<devices::FakeRealmanController>(controller_options);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  controller->setPretty(options.has("--pretty"));
+  controller->start();
+  std::cout << nlohmann::json{{"port", controller->port()}}.dump() << '\n' << std::flush;
+  std::cerr << "pamc-cli: fake-robot: simulated " << controller_options.model << " controller on "
+            << controller_options.host << ':' << controller->port() << '\n';
+
+  std::signal(SIGINT, onRobotSignal);
+  std::signal(SIGTERM, onRobotSignal);
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!g_interrupted &&
+         (duration <= 0 || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < duration))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  controller->stop();
+  return 0;
+}
+
+}  // namespace pamc::cli
