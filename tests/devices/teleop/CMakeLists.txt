@@ -1,5 +1,5 @@
 pamc_add_test(pamc_teleop_loop_tests devices
-  SOURCES TeleopLoopTest.cpp
+  SOURCES TeleopLoopTest.cpp TeleopTrackingTest.cpp
   LIBS pamc::devices)
 
 # Over a thousand simulated scenarios: labelled "property" too, so the sanitizer run can leave
