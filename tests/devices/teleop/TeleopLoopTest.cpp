@@ -39,6 +39,10 @@ Rig makeRig(GripperMotion motion, bool faults = false) {
   rig.config.reference_body = kReferenceBody;
   rig.config.gripper_body = kGripperBody;
   rig.config.drift_body = kCrbmBody;
+  // These tests run in real time on shared machines: wide time limits keep a scheduling hiccup
+  // from halting them (the limits themselves are tested in simulated time).
+  rig.config.safety.max_data_age_ms = 400.0;
+  rig.config.safety.robot_ack_timeout_ms = 1000.0;
   return rig;
 }
 
