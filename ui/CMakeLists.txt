@@ -20,6 +20,18 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
 )
 
 add_library(pamc_ui
+  include/pamc/ui/CalibrationPanel.h
+  include/pamc/ui/CalibrationStore.h
+  include/pamc/ui/DevicePanel.h
+  include/pamc/ui/DeviceSession.h
+  include/pamc/ui/Studio.h
+  include/pamc/ui/TeleopPanel.h
+  src/CalibrationPanel.cpp
+  src/CalibrationStore.cpp
+  src/DevicePanel.cpp
+  src/DeviceSession.cpp
+  src/Studio.cpp
+  src/TeleopPanel.cpp
   include/pamc/ui/DemoScene.h
   include/pamc/ui/MainWindow.h
   include/pamc/ui/SceneModel.h
@@ -52,7 +64,7 @@ qt_add_resources(pamc_ui pamc_studio_resources
 target_include_directories(pamc_ui PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pamc_ui
-  PUBLIC pamc::core Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
+  PUBLIC pamc::core pamc::devices Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
   PRIVATE ${VTK_LIBRARIES} pamc_warnings)
 # Registers the OpenGL object factories (mapper, renderer, text): without it VTK has no
 # concrete classes at run time.

@@ -19,6 +19,22 @@ std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, in
                      "(0 on success)."),
       QStringLiteral("file"));
   parser.addOption(screenshot);
+  const QCommandLineOption sim(QStringLiteral("sim"),
+                               QStringLiteral("Connect the tracker and the robot to the simulated studio (sim://); "
+                                              "also the default when no device was ever configured."));
+  const QCommandLineOption tracker(QStringLiteral("tracker"),
+                                   QStringLiteral("Tracker source: sim://, igtl://HOST:PORT, replay://FILE."),
+                                   QStringLiteral("uri"));
+  const QCommandLineOption robot(QStringLiteral("robot"),
+                                 QStringLiteral("Robot source: sim://, realman://HOST:PORT, replay://FILE."),
+                                 QStringLiteral("uri"));
+  const QCommandLineOption config(QStringLiteral("config"),
+                                  QStringLiteral("Studio configuration file (pamc-studio/1 JSON)."),
+                                  QStringLiteral("file"));
+  const QCommandLineOption history(QStringLiteral("history"),
+                                   QStringLiteral("Folder where calibrations are saved (one new file per save)."),
+                                   QStringLiteral("dir"));
+  parser.addOptions({sim, tracker, robot, config, history});
 
   if (!parser.parse(arguments)) {
     std::fprintf(stderr, "pamc-studio: %s\nTry 'pamc-studio --help'.\n", qPrintable(parser.errorText()));
@@ -50,6 +66,31 @@ std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, in
       return std::nullopt;
     }
     options.screenshotPath = path;
+  }
+  options.simulated = parser.isSet(sim);
+  auto value = [&parser](const QCommandLineOption& option, const char* what) -> std::optional<QString> {
+    if (!parser.isSet(option)) return std::nullopt;
+    const QString v = parser.value(option).trimmed();
+    if (v.isEmpty()) {
+      std::fprintf(stderr, "pamc-studio: --%s needs a value\n", what);
+      return QString();
+    }
+    return v;
+  };
+  options.trackerUri = value(tracker, "tracker");
+  options.robotUri = value(robot, "robot");
+  options.configPath = value(config, "config");
+  options.historyFolder = value(history, "history");
+  for (const auto* v : {&options.trackerUri, &options.robotUri, &options.configPath, &options.historyFolder}) {
+    if (*v && (*v)->isEmpty()) {
+      exitCode = 2;
+      return std::nullopt;
+    }
+  }
+  if (options.simulated && (options.trackerUri || options.robotUri)) {
+    std::fprintf(stderr, "pamc-studio: --sim cannot be combined with --tracker or --robot\n");
+    exitCode = 2;
+    return std::nullopt;
   }
   return options;
 }

@@ -10,6 +10,11 @@ namespace pamc::studio {
 
 struct StudioOptions {
   std::optional<QString> screenshotPath;  // --screenshot FILE.png: render, write, exit
+  bool simulated = false;                 // --sim: tracker and robot on the simulated studio
+  std::optional<QString> trackerUri;      // --tracker URI
+  std::optional<QString> robotUri;        // --robot URI
+  std::optional<QString> configPath;      // --config FILE (pamc-studio/1)
+  std::optional<QString> historyFolder;   // --history DIR
   int screenshotTimeoutMs = 20000;        // give up when no 3D frame came by then
 };
 

@@ -1,12 +1,12 @@
 // pamc-studio: the operator application. Wiring only: options, the surface format VTK needs,
-// the main window and, until devices are connected, the static example scene.
+// the main window and the studio (devices, panels, settings) on it.
 
 #include "StudioOptions.h"
 
 #include "pamc/core/Errors.h"
-#include "pamc/ui/DemoScene.h"
 #include "pamc/ui/MainWindow.h"
 #include "pamc/ui/SceneView.h"
+#include "pamc/ui/Studio.h"
 #include "pamc/ui/SurfaceFormat.h"
 
 #include <QApplication>
@@ -75,14 +75,14 @@ int main(int argc, char** argv) {
   if (!options) return exitCode;
 
   pamc::ui::MainWindow window;
-  try {
-    const pamc::ui::DemoSceneInfo demo = pamc::ui::loadDemoScene(*window.sceneModel());
-    window.setSceneDescription(QObject::tr("%1; robot model %2").arg(demo.description, demo.robotModel));
-  } catch (const std::exception& e) {
-    // A broken resource must not keep the operator out of the app: say so and start empty.
-    std::fprintf(stderr, "pamc-studio: %s\n", e.what());
-    window.setSceneDescription(QObject::tr("Example scene not loaded: %1").arg(QString::fromUtf8(e.what())));
-  }
+  pamc::ui::StudioStartup startup;
+  startup.simulated = options->simulated;
+  startup.trackerUri = options->trackerUri;
+  startup.robotUri = options->robotUri;
+  startup.studioConfigPath = options->configPath;
+  startup.historyFolder = options->historyFolder;
+  pamc::ui::Studio studio(&window, startup);
+  studio.start();
   window.show();
 
   if (options->screenshotPath) scheduleScreenshot(app, window, *options->screenshotPath, options->screenshotTimeoutMs);

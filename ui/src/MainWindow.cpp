@@ -51,7 +51,9 @@ MainWindow::~MainWindow() = default;
 
 void MainWindow::createActions() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
+  fileMenu_ = file;
   QAction* screenshot = file->addAction(tr("Save &Screenshot..."));
+  firstFileAction_ = screenshot;
   screenshot->setObjectName(QStringLiteral("actionSaveScreenshot"));
   connect(screenshot, &QAction::triggered, this, [this] {
     const QString path = QFileDialog::getSaveFileName(this, tr("Save Screenshot"), QStringLiteral("pamc-studio.png"),
@@ -138,6 +140,11 @@ void MainWindow::addPanel(QDockWidget* panel, Qt::DockWidgetArea area) {
   addDockWidget(area, panel);
   panelsMenu_->addAction(panel->toggleViewAction());
   panelsMenu_->setEnabled(true);
+}
+
+void MainWindow::addFileActions(const QList<QAction*>& actions) {
+  fileMenu_->insertActions(firstFileAction_, actions);
+  fileMenu_->insertSeparator(firstFileAction_);
 }
 
 void MainWindow::setSceneDescription(const QString& text) { sceneLabel_->setText(text); }

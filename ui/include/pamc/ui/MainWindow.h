@@ -9,6 +9,7 @@
 
 #include <QMainWindow>
 
+class QAction;
 class QDockWidget;
 class QLabel;
 class QMenu;
@@ -31,6 +32,9 @@ class MainWindow : public QMainWindow {
   // Docks the panel in the area and adds its show/hide action to View > Panels.
   void addPanel(QDockWidget* panel, Qt::DockWidgetArea area);
 
+  // Puts the actions at the top of the File menu, above the screenshot and quit actions.
+  void addFileActions(const QList<QAction*>& actions);
+
   // One line about what the scene shows ("Static example layout ..."), in the status bar.
   void setSceneDescription(const QString& text);
   // The active calibration as the operator should read it, e.g. "X_WB from pamc, 3 min ago".
@@ -45,6 +49,8 @@ class MainWindow : public QMainWindow {
 
   SceneModel* model_;
   SceneView* view_;
+  QMenu* fileMenu_ = nullptr;
+  QAction* firstFileAction_ = nullptr;
   QMenu* panelsMenu_ = nullptr;
   QLabel* sceneLabel_;
   QLabel* calibrationLabel_;

@@ -1,0 +1,101 @@
+#pragma once
+// The operator application put together on a MainWindow: the device session, the calibration
+// history and the studio configuration, the device, calibration and teleoperation panels, the
+// always-visible emergency stop in a toolbar, the live 3D scene and the persisted settings.
+//
+// Why it exists: MainWindow stays a thin shell and each panel does one job; this is the one
+// place that wires them to each other and to the scene. The live scene is fed from the
+// session's coalesced updated() signal (about 30 Hz): tracked bodies relative to the reference W,
+// the robot drawn by forward kinematics from its joint state and placed by the active
+// calibration X_WB (at W while there is none, which the status bar says), the ghost of the
+// commanded flange during teleoperation.
+//
+// Usage (pamc-studio's main, and the widget tests):
+//   MainWindow window; Studio studio(&window, options); studio.start(); window.show();
+// Settings (QSettings, the application's organisation and name): window geometry and dock
+// state, the last tracker and robot URIs, the frame count, the history folder, the last studio
+// configuration file and the active calibration file. GUI thread only.
+
+#include "pamc/core/StudioConfig.h"
+
+#include <QObject>
+#include <QString>
+
+#include <optional>
+
+class QAction;
+class QTimer;
+
+namespace pamc::ui {
+
+class CalibrationPanel;
+class CalibrationStore;
+class DevicePanel;
+class DeviceSession;
+class MainWindow;
+class TeleopPanel;
+
+struct StudioStartup {
+  bool simulated = false;                 // --sim: connect tracker and robot to sim://
+  std::optional<QString> trackerUri;      // explicit sources override the settings
+  std::optional<QString> robotUri;
+  std::optional<QString> historyFolder;   // where calibrations are saved
+  std::optional<QString> studioConfigPath;
+  bool useSettings = true;                // false: neither read nor write QSettings (tests)
+};
+
+class Studio : public QObject {
+  Q_OBJECT
+
+ public:
+  Studio(MainWindow* window, StudioStartup startup = {});
+  ~Studio() override;
+
+  // Restores settings and connects the devices: the simulated studio with --sim or when no
+  // source was ever configured, else the last (or the given) URIs.
+  void start();
+  // Writes the window layout and the choices to QSettings (also done when the window closes).
+  void saveSettings();
+
+  const core::StudioConfig& config() const { return config_; }
+  QString configPath() const { return configPath_; }
+  // Replaces the configuration from a pamc-studio/1 file; false with the reason (file, key).
+  bool openConfig(const QString& path, QString* error = nullptr);
+  bool saveConfig(const QString& path, QString* error = nullptr);
+  // Replaces the configuration in memory (the edit dialog uses it).
+  void setConfig(const core::StudioConfig& config);
+
+  DeviceSession* session() const { return session_; }
+  CalibrationStore* calibrations() const { return store_; }
+  DevicePanel* devicePanel() const { return devicePanel_; }
+  CalibrationPanel* calibrationPanel() const { return calibrationPanel_; }
+  TeleopPanel* teleopPanel() const { return teleopPanel_; }
+
+  // Feeds the newest device data into the scene now (the session's updated() does it).
+  void updateScene();
+
+ protected:
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
+ private:
+  void createFileActions();
+  void updateBase();
+  void updateStatus();
+  void editConfig();
+
+  MainWindow* window_;
+  StudioStartup startup_;
+  core::StudioConfig config_;
+  QString configPath_;
+  DeviceSession* session_;
+  CalibrationStore* store_;
+  DevicePanel* devicePanel_;
+  CalibrationPanel* calibrationPanel_;
+  TeleopPanel* teleopPanel_;
+  QTimer* statusTimer_;
+  bool liveBodies_ = false;  // the demo scene's bodies were replaced by the tracker's
+  bool liveRobot_ = false;
+  bool framedLive_ = false;
+};
+
+}  // namespace pamc::ui

@@ -1,0 +1,370 @@
+#include "pamc/ui/Studio.h"
+
+#include "pamc/core/Errors.h"
+#include "pamc/core/Formats.h"
+#include "pamc/core/kinematics/SerialChain.h"
+#include "pamc/ui/CalibrationPanel.h"
+#include "pamc/ui/CalibrationStore.h"
+#include "pamc/ui/DemoScene.h"
+#include "pamc/ui/DevicePanel.h"
+#include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/MainWindow.h"
+#include "pamc/ui/SceneModel.h"
+#include "pamc/ui/SceneView.h"
+#include "pamc/ui/TeleopPanel.h"
+
+#include <QAction>
+#include <QCloseEvent>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QFileDialog>
+#include <QFontDatabase>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QSettings>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QTimer>
+#include <QToolBar>
+#include <QVBoxLayout>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+
+namespace pamc::ui {
+
+namespace {
+
+QString defaultHistoryFolder() {
+  return QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)).filePath(QStringLiteral("calibrations"));
+}
+
+}  // namespace
+
+Studio::Studio(MainWindow* window, StudioStartup startup)
+    : QObject(window), window_(window), startup_(std::move(startup)), statusTimer_(new QTimer(this)) {
+  QString history = defaultHistoryFolder();
+  if (startup_.useSettings) history = QSettings().value(QStringLiteral("calibration/historyFolder"), history).toString();
+  if (startup_.historyFolder) history = *startup_.historyFolder;
+
+  session_ = new DeviceSession(this);
+  store_ = new CalibrationStore(history, this);
+  auto config = [this] { return config_; };
+  devicePanel_ = new DevicePanel(session_, window_);
+  calibrationPanel_ = new CalibrationPanel(session_, store_, config, window_);
+  teleopPanel_ = new TeleopPanel(session_, store_, config, window_);
+  window_->addPanel(devicePanel_, Qt::LeftDockWidgetArea);
+  window_->addPanel(calibrationPanel_, Qt::RightDockWidgetArea);
+  window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea);
+
+  auto* safety = new QToolBar(tr("Safety"), window_);
+  safety->setObjectName(QStringLiteral("SafetyToolBar"));
+  safety->setMovable(false);
+  safety->setFloatable(false);
+  // Not listed under View: the emergency stop cannot be hidden.
+  safety->toggleViewAction()->setEnabled(false);
+  auto* spacer = new QWidget(safety);
+  spacer->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
+  safety->addWidget(spacer);
+  safety->addWidget(teleopPanel_->emergencyStopButton())->setVisible(true);
+  window_->addToolBar(Qt::TopToolBarArea, safety);
+
+  createFileActions();
+  connect(session_, &DeviceSession::updated, this, &Studio::updateScene);
+  connect(session_, &DeviceSession::devicesChanged, this, [this] {
+    SceneModel& model = *window_->sceneModel();
+    if (!session_->hasRobot() && liveRobot_) {
+      model.clearRobot();
+      model.removeFrame("F");
+      model.removeFrame("T");
+      liveRobot_ = false;
+    }
+    if (!session_->hasTracker() && liveBodies_) {
+      for (const auto& [name, body] : model.trackedBodies()) model.setTrackedBodyVisible(name, false);
+    }
+    updateBase();
+    updateStatus();
+  });
+  connect(store_, &CalibrationStore::activeChanged, this, [this] {
+    framedLive_ = false;  // the robot moved to its calibrated place: frame again
+    updateBase();
+    updateStatus();
+    if (startup_.useSettings)
+      QSettings().setValue(QStringLiteral("calibration/active"), store_->active() ? store_->active()->path : QString());
+  });
+  connect(teleopPanel_, &TeleopPanel::commandChanged, this, [this] {
+    const auto& q = teleopPanel_->status().last_command;
+    const auto chain = core::robotModelByName(config_.robot_model);
+    if (q && chain && q->size() == chain->dof()) window_->sceneModel()->setGhostFlange(chain->forward(*q));
+    else window_->sceneModel()->setGhostFlange(std::nullopt);
+  });
+  statusTimer_->setInterval(1000);
+  connect(statusTimer_, &QTimer::timeout, this, &Studio::updateStatus);
+  statusTimer_->start();
+  window_->installEventFilter(this);
+}
+
+Studio::~Studio() { window_->removeEventFilter(this); }
+
+void Studio::start() {
+  QSettings settings;
+  QString configFile = startup_.useSettings ? settings.value(QStringLiteral("studio/configFile")).toString() : QString();
+  if (startup_.studioConfigPath) configFile = *startup_.studioConfigPath;
+  if (!configFile.isEmpty()) {
+    QString error;
+    if (!openConfig(configFile, &error)) {
+      std::fprintf(stderr, "pamc-studio: %s\n", qPrintable(error));
+      window_->statusBar()->showMessage(tr("Studio configuration not loaded, defaults in use: %1").arg(error), 15000);
+    }
+  }
+
+  // The static picture (with the bodies' marker layouts) until live data replaces it.
+  try {
+    const DemoSceneInfo demo = loadDemoScene(*window_->sceneModel(), config_);
+    window_->setSceneDescription(tr("%1; robot model %2").arg(demo.description, demo.robotModel));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pamc-studio: %s\n", e.what());
+    window_->setSceneDescription(tr("Example scene not loaded: %1").arg(QString::fromUtf8(e.what())));
+  }
+
+  if (startup_.useSettings) {
+    window_->restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
+    window_->restoreState(settings.value(QStringLiteral("window/state")).toByteArray());
+    calibrationPanel_->setFrameCount(settings.value(QStringLiteral("calibration/frames"), 30).toInt());
+    const QString active = settings.value(QStringLiteral("calibration/active")).toString();
+    if (!active.isEmpty()) {
+      QString error;
+      if (!store_->applyFile(active, &error))
+        window_->statusBar()->showMessage(tr("Last calibration not restored: %1").arg(error), 15000);
+    }
+  }
+
+  QString tracker = startup_.useSettings ? settings.value(QStringLiteral("devices/tracker")).toString() : QString();
+  QString robot = startup_.useSettings ? settings.value(QStringLiteral("devices/robot")).toString() : QString();
+  if (startup_.simulated || (tracker.isEmpty() && robot.isEmpty() && !startup_.trackerUri && !startup_.robotUri)) {
+    tracker = robot = QStringLiteral("sim://");
+  }
+  if (startup_.trackerUri) tracker = *startup_.trackerUri;
+  if (startup_.robotUri) robot = *startup_.robotUri;
+  if (!tracker.isEmpty()) {
+    devicePanel_->setTrackerUri(tracker);
+    devicePanel_->connectTracker();
+  }
+  if (!robot.isEmpty()) {
+    devicePanel_->setRobotUri(robot);
+    devicePanel_->connectRobot();
+  }
+  updateBase();
+  updateStatus();
+}
+
+void Studio::saveSettings() {
+  if (!startup_.useSettings) return;
+  QSettings settings;
+  settings.setValue(QStringLiteral("window/geometry"), window_->saveGeometry());
+  settings.setValue(QStringLiteral("window/state"), window_->saveState());
+  settings.setValue(QStringLiteral("devices/tracker"), devicePanel_->trackerUri());
+  settings.setValue(QStringLiteral("devices/robot"), devicePanel_->robotUri());
+  settings.setValue(QStringLiteral("calibration/frames"), calibrationPanel_->frameCount());
+  settings.setValue(QStringLiteral("calibration/historyFolder"), store_->historyFolder());
+  settings.setValue(QStringLiteral("calibration/active"), store_->active() ? store_->active()->path : QString());
+  settings.setValue(QStringLiteral("studio/configFile"), configPath_);
+}
+
+bool Studio::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == window_ && event->type() == QEvent::Close) saveSettings();
+  return QObject::eventFilter(watched, event);
+}
+
+bool Studio::openConfig(const QString& path, QString* error) {
+  try {
+    core::StudioConfig config = core::readStudioConfig(path.toStdString());
+    if (!core::robotModelByName(config.robot_model))
+      throw core::InputError(path.toStdString() + ": robot_model: unknown model \"" + config.robot_model + "\"");
+    setConfig(config);
+    configPath_ = path;
+    if (startup_.useSettings) QSettings().setValue(QStringLiteral("studio/configFile"), path);
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+bool Studio::saveConfig(const QString& path, QString* error) {
+  try {
+    core::writeStudioConfig(path.toStdString(), config_);
+    configPath_ = path;
+    if (startup_.useSettings) QSettings().setValue(QStringLiteral("studio/configFile"), path);
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+void Studio::setConfig(const core::StudioConfig& config) {
+  // A running loop was built from the old limits and mounts: it stops before they change.
+  if (teleopPanel_->loopRunning()) teleopPanel_->disarm();
+  config_ = config;
+  window_->sceneModel()->setWorkspaceBox(WorkspaceBox{config_.safety.workspace_min_mm, config_.safety.workspace_max_mm});
+  updateScene();
+}
+
+void Studio::createFileActions() {
+  auto* open = new QAction(tr("&Open Studio Configuration..."), this);
+  open->setObjectName(QStringLiteral("actionOpenConfig"));
+  open->setShortcut(QKeySequence::Open);
+  auto* save = new QAction(tr("Save Studio Configuration &As..."), this);
+  save->setObjectName(QStringLiteral("actionSaveConfig"));
+  save->setShortcut(QKeySequence::SaveAs);
+  auto* edit = new QAction(tr("&Edit Studio Configuration..."), this);
+  edit->setObjectName(QStringLiteral("actionEditConfig"));
+  auto* load = new QAction(tr("&Load Calibration..."), this);
+  load->setObjectName(QStringLiteral("actionLoadCalibration"));
+  connect(open, &QAction::triggered, this, [this] {
+    const QString path = QFileDialog::getOpenFileName(window_, tr("Open Studio Configuration"), configPath_,
+                                                      tr("Studio configuration (*.json)"));
+    if (path.isEmpty()) return;
+    QString error;
+    if (!openConfig(path, &error)) QMessageBox::warning(window_, tr("Open Studio Configuration"), error);
+  });
+  connect(save, &QAction::triggered, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(
+        window_, tr("Save Studio Configuration"), configPath_.isEmpty() ? QStringLiteral("studio.json") : configPath_,
+        tr("Studio configuration (*.json)"));
+    if (path.isEmpty()) return;
+    QString error;
+    if (!saveConfig(path, &error)) QMessageBox::warning(window_, tr("Save Studio Configuration"), error);
+  });
+  connect(edit, &QAction::triggered, this, &Studio::editConfig);
+  connect(load, &QAction::triggered, this, [this] {
+    const QString path = QFileDialog::getOpenFileName(window_, tr("Load Calibration"), store_->historyFolder(),
+                                                      tr("Calibration results (*.json)"));
+    if (path.isEmpty()) return;
+    QString error;
+    if (!store_->applyFile(path, &error)) QMessageBox::warning(window_, tr("Load Calibration"), error);
+  });
+  window_->addFileActions({open, save, edit, load});
+}
+
+void Studio::editConfig() {
+  QDialog dialog(window_);
+  dialog.setWindowTitle(tr("Studio Configuration (pamc-studio/1)"));
+  auto* layout = new QVBoxLayout(&dialog);
+  auto* help = new QLabel(tr("Units are in the key names (mm, deg, ms). Unknown keys and out-of-range values are "
+                             "refused with their name."),
+                          &dialog);
+  help->setWordWrap(true);
+  auto* text = new QPlainTextEdit(&dialog);
+  text->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+  text->setPlainText(QString::fromStdString(core::studioConfigToJson(config_).dump(2)));
+  auto* error = new QLabel(&dialog);
+  error->setWordWrap(true);
+  error->setStyleSheet(QStringLiteral("color: #d23030;"));
+  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
+  layout->addWidget(help);
+  layout->addWidget(text, 1);
+  layout->addWidget(error);
+  layout->addWidget(buttons);
+  dialog.resize(640, 720);
+  connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+  connect(buttons, &QDialogButtonBox::accepted, &dialog, [&] {
+    try {
+      const std::string source = "edited configuration";
+      const std::string content = text->toPlainText().toStdString();
+      nlohmann::json doc;
+      try {
+        doc = nlohmann::json::parse(content);
+      } catch (const nlohmann::json::parse_error& e) {
+        throw core::InputError(source + ": not valid JSON: " + e.what());
+      }
+      core::StudioConfig config = core::studioConfigFromJson(doc, source);
+      if (!core::robotModelByName(config.robot_model))
+        throw core::InputError(source + ": robot_model: unknown model \"" + config.robot_model + "\"");
+      setConfig(config);
+      dialog.accept();
+    } catch (const std::exception& e) {
+      error->setText(QString::fromUtf8(e.what()));
+    }
+  });
+  dialog.exec();
+}
+
+void Studio::updateBase() {
+  SceneModel& model = *window_->sceneModel();
+  if (store_->active()) model.setFrame(SceneModel::kBaseFrame, store_->active()->result.X_WB);
+  else if (session_->hasRobot() || session_->hasTracker()) model.removeFrame(SceneModel::kBaseFrame);
+  updateScene();
+}
+
+void Studio::updateScene() {
+  SceneModel& model = *window_->sceneModel();
+  std::optional<core::Pose> X_WTc;
+  if (const auto frame = session_->latestFrame()) {
+    if (!liveBodies_) {
+      // The tracker's bodies replace the example's; their marker layouts stay when names match.
+      std::vector<std::string> stale;
+      for (const auto& [name, body] : model.trackedBodies())
+        if (!frame->bodies.count(name)) stale.push_back(name);
+      for (const auto& name : stale) model.removeTrackedBody(name);
+      model.removeFrame("C");
+      liveBodies_ = true;
+    }
+    const std::string& reference = config_.reference_body;
+    for (const auto& [name, observation] : frame->bodies) {
+      std::optional<core::Pose> X_WBody =
+          name == reference ? (observation ? std::optional(core::Pose::Identity()) : std::nullopt)
+                            : devices::bodyInReference(*frame, name, reference);
+      if (!X_WBody) {
+        model.setTrackedBodyVisible(name, false);
+        continue;
+      }
+      const auto it = model.trackedBodies().find(name);
+      TrackedBody body = it != model.trackedBodies().end() ? it->second : TrackedBody{};
+      body.X_WBody = *X_WBody;
+      body.visible = true;
+      model.setTrackedBody(name, std::move(body));
+      if (name == config_.gripper_body) model.setFrame("C", *X_WBody);
+      if (name == config_.crbm_body) X_WTc = *X_WBody;
+    }
+    model.setFrame("W", core::Pose::Identity());
+  }
+
+  if (const auto state = session_->latestRobotState()) {
+    const auto chain = core::robotModelByName(config_.robot_model);
+    if (chain && static_cast<int>(state->joints_rad.size()) == chain->dof()) {
+      const core::JointVector q = Eigen::Map<const core::JointVector>(state->joints_rad.data(), chain->dof());
+      std::vector<core::Pose> X_BJ{core::Pose::Identity()};
+      for (const core::Pose& X_BLink : chain->linkFrames(q)) X_BJ.push_back(X_BLink);
+      model.setRobotJointFrames(std::move(X_BJ));
+      const core::Pose X_WF = model.X_WB() * state->X_BF;
+      model.setFrame("F", X_WF);
+      model.setFrame("T", X_WF * config_.X_FT);
+      if (!X_WTc) X_WTc = X_WF * config_.X_FTc;  // predicted while the tracker does not see it
+      liveRobot_ = true;
+    }
+  }
+  if (X_WTc) model.setFrame("Tc", *X_WTc);
+  // Frame the live scene once both devices have delivered (the example's framing no longer fits).
+  if (liveBodies_ && liveRobot_ && !framedLive_) {
+    window_->sceneView()->setCameraPreset(CameraPreset::Oblique);
+    framedLive_ = true;
+  }
+}
+
+void Studio::updateStatus() {
+  window_->setCalibrationStatus(store_->statusText());
+  if (!session_->hasTracker() && !session_->hasRobot()) return;  // the example's description stays
+  QStringList parts;
+  parts << tr("Live: tracker %1").arg(session_->hasTracker() ? session_->trackerUri() : tr("none"));
+  parts << tr("robot %1").arg(session_->hasRobot() ? session_->robotUri() : tr("none"));
+  if (!store_->active()) parts << tr("robot base not calibrated: drawn at W");
+  window_->setSceneDescription(parts.join(QStringLiteral("; ")));
+}
+
+}  // namespace pamc::ui
