@@ -8,6 +8,7 @@ add_executable(pamc-cli
   cli/SimulateCommand.cpp
   cli/FakeTrackerCommand.cpp
   cli/FakeRobotCommand.cpp
+  cli/TeleopCommand.cpp
 )
 target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc_warnings)
 

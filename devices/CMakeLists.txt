@@ -20,3 +20,4 @@ target_link_libraries(pamc_devices
   PRIVATE pamc_warnings)
 set_target_properties(pamc_devices PROPERTIES POSITION_INDEPENDENT_CODE ON)
 include(src/net/sources.cmake)
+include(src/teleop/sources.cmake)

@@ -25,5 +25,6 @@ int runRobot(const std::vector<std::string>& args);
 int runSimulate(const std::vector<std::string>& args);
 int runFakeTracker(const std::vector<std::string>& args);
 int runFakeRobot(const std::vector<std::string>& args);
+int runTeleop(const std::vector<std::string>& args);
 
 }  // namespace pamc::cli

@@ -35,6 +35,11 @@ constexpr std::array kCommands{
     Command{"fake-robot", "fake-robot [--port P] [--model rm65b|rm75b] [--joints J1,...] [--pretty] [--duration S]",
             "Run a simulated Realman controller speaking its JSON/TCP protocol.",
             &pamc::cli::runFakeRobot},
+    Command{"teleop",
+            "teleop --tracker URI --robot URI --calibration RESULT.json [--config STUDIO.json] [--duration S] "
+            "[--mode aligned|relative] [--scale X]",
+            "Run safety-governed teleoperation headless, engaged from the start; JSON lines of state and halts.",
+            &pamc::cli::runTeleop},
 };
 
 void printHelp(std::ostream& out) {

@@ -5,3 +5,4 @@ pamc_add_test(pamc_devices_tests devices
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/net/CMakeLists.txt)
   add_subdirectory(net)
 endif()
+add_subdirectory(teleop)
