@@ -287,8 +287,10 @@ CalibrationResult calibrateMaximumLikelihood(const SampleSet& set, const HandEye
   HandEyeEstimate estimate = solveShah(start_samples);
 
   Refinement fit;
+  bool fitted = false;  // whether `fit` belongs to the current inlier set
   for (int round = 0; round < options.max_outlier_rounds; ++round) {
     fit = refineMaximumLikelihood(samples, inlier, estimate, options.noise);
+    fitted = true;
     estimate = fit.estimate;
     const Matrix6d W = residualCovariance(options.noise, estimate.X_FM).inverse();
     std::vector<double> d2(samples.size()), d2_in;
@@ -304,6 +306,11 @@ CalibrationResult calibrateMaximumLikelihood(const SampleSet& set, const HandEye
     const std::vector<Sample> kept = selected(samples, next);
     if (kept.size() < 3 || !analyseObservability(kept, options.limits).refusal.empty()) break;
     inlier = next;
+    fitted = false;
+  }
+  if (!fitted) {
+    fit = refineMaximumLikelihood(samples, inlier, estimate, options.noise);
+    estimate = fit.estimate;
   }
 
   const std::vector<Sample> used = selected(samples, inlier);

@@ -48,6 +48,7 @@ struct Benchmark {
   std::vector<double> ratio_position, ratio_rotation;  // true error / reported sigma, ml clean
   int within3_position = 0, within3_rotation = 0;
   int glitches_caught = 0;
+  std::map<std::string, std::vector<double>> closed_form_ratio;  // true error / jackknife sigma
 };
 
 const Benchmark& benchmark() {
@@ -66,7 +67,10 @@ const Benchmark& benchmark() {
 
       for (ClosedFormSolver s : kSolvers) {
         const std::string name(solverName(s));
-        b.clean[name].add(solve(s, set.samples).X_WB, scene.X_WB);
+        const CalibrationResult r = calibrateClosedForm(set, s);
+        b.clean[name].add(r.X_WB, scene.X_WB);
+        const double err = deviationBetween(r.X_WB, scene.X_WB).position_mm;
+        b.closed_form_ratio[name].push_back(err / r.uncertainty_position_mm);
         b.glitch[name].add(solve(s, glitched.samples).X_WB, scene.X_WB);
       }
       const CalibrationResult ml = calibrateMaximumLikelihood(set);
@@ -190,6 +194,25 @@ TEST(SimulatedAccuracy, MlUncertaintyIsHonest) {
   std::printf("uncertainty: within 3 sigma %d/%d (position), %d/%d (rotation); median error/sigma %.3f "
               "(position), %.3f (rotation)\n",
               b.within3_position, kDraws, b.within3_rotation, kDraws, median_p, median_r);
+}
+
+}  // namespace
+
+namespace {
+
+// The closed forms' uncertainty is a 5-fold grouped jackknife: few degrees of freedom, so it is
+// checked more loosely than ml's (and reported).
+TEST(SimulatedAccuracy, ClosedFormJackknifeUncertaintyIsRoughlyHonest) {
+  for (const auto& [name, ratios] : benchmark().closed_form_ratio) {
+    std::vector<double> r = ratios;
+    std::sort(r.begin(), r.end());
+    const auto within3 = std::count_if(r.begin(), r.end(), [](double x) { return x <= 3.0; });
+    const double median = 0.5 * (r[kDraws / 2 - 1] + r[kDraws / 2]);
+    std::printf("%-12s jackknife sigma: true error within 3 sigma %ld/%d, median error/sigma %.3f\n", name.c_str(),
+                static_cast<long>(within3), kDraws, median);
+    EXPECT_GE(within3, static_cast<long>(0.85 * kDraws)) << name;
+    EXPECT_GT(median, 0.3) << name;
+  }
 }
 
 }  // namespace
