@@ -23,7 +23,7 @@ void rejectUnknownOptions(const DeviceUri& uri, std::initializer_list<const char
 }
 
 StudioConfig studioConfigFrom(const DeviceUri& uri) {
-  rejectUnknownOptions(uri, {"seed", "rate", "motion", "grbm", "speed", "noise_mm", "noise_deg"});
+  rejectUnknownOptions(uri, {"seed", "rate", "motion", "grbm", "speed", "noise_mm", "noise_deg", "occlusions", "glitches"});
   StudioConfig config;
   if (const auto seed = uri.number("seed")) {
     if (*seed < 0 || *seed != std::floor(*seed)) throw core::InputError(uri.text + ": seed must be a whole number >= 0");
@@ -47,6 +47,14 @@ StudioConfig studioConfigFrom(const DeviceUri& uri) {
     config.gripper_motion = *m;
   }
   if (const auto grbm = uri.option("grbm")) config.grbm_mounted = *grbm == "1" || *grbm == "true";
+  if (const auto rate = uri.number("occlusions")) {
+    if (*rate < 0.0) throw core::InputError(uri.text + ": occlusions must be >= 0 per second");
+    config.tracker.occlusions_per_s = *rate;
+  }
+  if (const auto rate = uri.number("glitches")) {
+    if (*rate < 0.0) throw core::InputError(uri.text + ": glitches must be >= 0 per second");
+    config.tracker.glitches_per_s = *rate;
+  }
   return config;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Opens a tracker or a robot from a source URI, the one place that knows every kind of device:
-//   sim://[?seed=N&rate=HZ&motion=NAME&grbm=1&speed=X]   the simulated studio
+//   sim://[?seed=N&rate=HZ&motion=NAME&grbm=1&speed=X&noise_mm=S&noise_deg=S&occlusions=R&glitches=R]
+//                                                         the simulated studio (R per body per second)
 //   replay://PATH[?speed=S]                               a recorded pamc-session/1 file
 //   igtl://HOST[:PORT][?tdata=1&map=DEV:BODY,...]         an OpenIGTLink tracking server (net/IgtlTracker.h)
 //   realman://HOST[:PORT][?poll_ms=N]                     a Realman arm over JSON/TCP (net/RealmanRobot.h)
