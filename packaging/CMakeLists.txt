@@ -1,0 +1,50 @@
+# Installs what a studio PC needs besides the two binaries (their install rules sit next to
+# their targets in app/ and app/studio/) and builds the Debian package with CPack:
+#   cmake --install build --prefix /opt/pamc      # or
+#   cpack --config build/CPackConfig.cmake -G DEB  # -> pamc-studio_<version>_<arch>.deb
+# The studio's resources (resources/studio/) are compiled into pamc-studio as Qt resources
+# (ui/CMakeLists.txt), so nothing else has to be installed for the app to start.
+include(GNUInstallDirs)
+
+if(PAMC_BUILD_UI)
+  install(FILES pamc-studio.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
+  # Only the scalable icon: no SVG rasteriser from Debian is a build dependency, and the
+  # desktops that read hicolor render the SVG at any size.
+  install(FILES icons/pamc-studio.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
+  configure_file(io.pamc.Studio.metainfo.xml.in ${CMAKE_CURRENT_BINARY_DIR}/io.pamc.Studio.metainfo.xml @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/io.pamc.Studio.metainfo.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/metainfo)
+endif()
+
+set(CPACK_PACKAGE_NAME pamc-studio)
+set(CPACK_PACKAGE_VENDOR "PAMC Studio developers")
+set(CPACK_PACKAGE_CONTACT "PAMC Studio developers <pamc-studio@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_GENERATOR DEB)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # pamc-studio_<version>_<arch>.deb
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
+    "Operator software for camera robots: PAMC calibration and teleoperation\n"
+    "PAMC Studio calibrates a camera robot (Realman RM65) against an optical tracker\n"
+    "(Atracsys fusionTrack) with the PAMC hand-eye method, shows the scene in 3D and\n"
+    "teleoperates the robot from the tracker. pamc-cli is its headless command line.")
+# VTK loads OpenGL through GLX at run time (dlopen), which dpkg-shlibdeps cannot see.
+set(pamc_runtime_gl "libgl1, libglx-mesa0, libgl1-mesa-dri")
+find_program(PAMC_DPKG_SHLIBDEPS dpkg-shlibdeps)
+if(PAMC_DPKG_SHLIBDEPS)
+  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "${pamc_runtime_gl}")
+else()
+  # Debian 12's packages for the libraries the binaries link (ui/CMakeLists.txt lists the
+  # VTK modules; all of them are in libvtk9.1).
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS
+      "libc6, libstdc++6, libgcc-s1, libqt6core6, libqt6network6, libqt6gui6, libqt6widgets6, "
+      "libqt6opengl6, libqt6openglwidgets6, libqt6charts6, libvtk9.1, ${pamc_runtime_gl}")
+  string(REPLACE ";" "" CPACK_DEBIAN_PACKAGE_DEPENDS "${CPACK_DEBIAN_PACKAGE_DEPENDS}")
+endif()
+
+include(CPack)
