@@ -3,7 +3,9 @@
 // OpenGL (the picture then shows the fallback).
 
 #include <QImage>
+#include <QFile>
 #include <QProcess>
+#include <QProcessEnvironment>
 #include <QTemporaryDir>
 
 #include <gtest/gtest.h>
@@ -15,9 +17,15 @@ struct StudioRun {
   std::string output;
 };
 
+// Settings and calibration history in a temporary folder, never the user's.
 StudioRun runStudio(const QStringList& arguments) {
+  static QTemporaryDir home;
   QProcess studio;
   studio.setProcessChannelMode(QProcess::MergedChannels);
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+  env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
+  studio.setProcessEnvironment(env);
   studio.start(QStringLiteral(PAMC_STUDIO_EXE), arguments);
   EXPECT_TRUE(studio.waitForStarted(10000)) << studio.errorString().toStdString();
   EXPECT_TRUE(studio.waitForFinished(30000)) << "pamc-studio did not exit";
@@ -33,12 +41,35 @@ TEST(StudioCommandLine, RefusesUnknownOptionsAndArguments) {
   EXPECT_EQ(run.exitCode, 2) << run.output;
   run = runStudio({QStringLiteral("--screenshot")});
   EXPECT_EQ(run.exitCode, 2) << run.output;
+  run = runStudio({QStringLiteral("--sim"), QStringLiteral("--tracker"), QStringLiteral("igtl://127.0.0.1:18944")});
+  EXPECT_EQ(run.exitCode, 2) << run.output;
+  EXPECT_NE(run.output.find("--sim cannot be combined"), std::string::npos) << run.output;
+  run = runStudio({QStringLiteral("--robot"), QStringLiteral(" ")});
+  EXPECT_EQ(run.exitCode, 2) << run.output;
+  EXPECT_NE(run.output.find("--robot needs a value"), std::string::npos) << run.output;
 }
 
 TEST(StudioCommandLine, HelpListsTheScreenshotOption) {
   const StudioRun run = runStudio({QStringLiteral("--help")});
   EXPECT_EQ(run.exitCode, 0) << run.output;
-  EXPECT_NE(run.output.find("--screenshot"), std::string::npos) << run.output;
+  for (const char* option : {"--screenshot", "--sim", "--tracker", "--robot", "--config", "--history"})
+    EXPECT_NE(run.output.find(option), std::string::npos) << option << "\n" << run.output;
+}
+
+TEST(StudioCommandLine, ABrokenStudioConfigurationIsReportedAndTheAppStillStarts) {
+  QTemporaryDir dir;
+  ASSERT_TRUE(dir.isValid());
+  const QString config = dir.filePath(QStringLiteral("studio.json"));
+  QFile file(config);
+  ASSERT_TRUE(file.open(QIODevice::WriteOnly));
+  file.write(R"({"format": "pamc-studio/1", "robot_model": "rm65b", "no_such_key": 1})");
+  file.close();
+  const QString path = dir.filePath(QStringLiteral("shot.png"));
+  const StudioRun run = runStudio({QStringLiteral("--sim"), QStringLiteral("--config"), config,
+                                   QStringLiteral("--screenshot"), path});
+  EXPECT_EQ(run.exitCode, 0) << run.output;
+  EXPECT_NE(run.output.find("no_such_key"), std::string::npos) << run.output;
+  EXPECT_FALSE(QImage(path).isNull());
 }
 
 TEST(StudioCommandLine, ScreenshotWorksWithoutOpenGL) {
