@@ -114,6 +114,17 @@ TEST_F(StudioFlow, SimStartsConnectedAndFeedsTheScene) {
   EXPECT_FALSE(model.frame("B"));
   EXPECT_TRUE(window.statusBar()->findChild<QLabel*>(QStringLiteral("SceneDescription"))->text().contains(
       QStringLiteral("not calibrated")));
+  // 300 tracker frames a second reach the GUI as at most ~30 coalesced updates.
+  int updates = 0;
+  auto counting = QObject::connect(studio->session(), &DeviceSession::updated, [&] { ++updates; });
+  const auto firstSequence = studio->session()->lastSequence();
+  QTest::qWait(1000);
+  QObject::disconnect(counting);
+  const auto frames = studio->session()->lastSequence() - firstSequence;
+  std::printf("in 1 s: %llu tracker frames, %d GUI updates\n", static_cast<unsigned long long>(frames), updates);
+  EXPECT_GT(frames, 200u);
+  EXPECT_GE(updates, 5);
+  EXPECT_LE(updates, 35);
   auto* rate = child<QLabel>(&window, "trackerRate");
   ASSERT_TRUE(waitFor([&] { return rate->text().split(' ').first().toDouble() > 100.0; }, 5000)) << rate->text().toStdString();
 }
@@ -169,7 +180,7 @@ TEST_F(StudioFlow, OneClickPamcFindsTheSimulatedBaseThenSavesWithoutOverwritingA
   EXPECT_LT(core::deviationBetween(*X_WB, panel->result()->X_WB).position_mm, 1e-9);
   const QString status = window.statusBar()->findChild<QLabel*>(QStringLiteral("CalibrationStatus"))->text();
   EXPECT_TRUE(status.contains(QStringLiteral("Active: X_WB from pamc"))) << status.toStdString();
-  EXPECT_TRUE(status.contains(QStringLiteral("old"))) << status.toStdString();
+  EXPECT_TRUE(status.contains(QStringLiteral("made just now"))) << status.toStdString();
 }
 
 TEST_F(StudioFlow, CalibrationRefusesAMovingRobotAndCanBeCancelled) {

@@ -152,7 +152,7 @@ TEST(CalibrationStore, SavesNeverOverwriteAndAgesReadPlainly) {
   EXPECT_EQ(store.statusText(), QStringLiteral("No calibration active"));
   store.apply(a, pa);
   EXPECT_EQ(store.statusText(QDateTime::fromString(QStringLiteral("2026-12-13T18:03:10Z"), Qt::ISODate)),
-            QStringLiteral("Active: X_WB from pamc (%1), 3 min old").arg(QFileInfo(pa).fileName()));
+            QStringLiteral("Active: X_WB from pamc (%1), made 3 min ago").arg(QFileInfo(pa).fileName()));
   EXPECT_EQ(describeAge(2), QStringLiteral("just now"));
   EXPECT_EQ(describeAge(7500), QStringLiteral("2 h 5 min"));
   QString error;

@@ -107,8 +107,8 @@ QString CalibrationStore::statusText(const QDateTime& nowUtc) const {
   if (!active_) return tr("No calibration active");
   const QString file = active_->path.isEmpty() ? tr("not saved") : QFileInfo(active_->path).fileName();
   const qint64 age = std::max<qint64>(0, createdAt(*active_).secsTo(nowUtc));
-  return tr("Active: X_WB from %1 (%2), %3 old")
-      .arg(QString::fromStdString(active_->result.method), file, describeAge(age));
+  const QString when = age < 5 ? tr("made just now") : tr("made %1 ago").arg(describeAge(age));
+  return tr("Active: X_WB from %1 (%2), %3").arg(QString::fromStdString(active_->result.method), file, when);
 }
 
 }  // namespace pamc::ui

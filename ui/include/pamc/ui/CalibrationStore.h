@@ -47,7 +47,7 @@ class CalibrationStore : public QObject {
   void clearActive();
   const std::optional<ActiveCalibration>& active() const { return active_; }
 
-  // "X_WB from pamc (pamc-20261213T180000Z.json), 3 min old" or "No calibration active".
+  // "Active: X_WB from pamc (pamc-20261213T180000Z.json), made 3 min ago" or "No calibration active".
   QString statusText(const QDateTime& nowUtc = QDateTime::currentDateTimeUtc()) const;
 
  signals:
