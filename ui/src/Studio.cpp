@@ -78,6 +78,7 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   connect(session_, &DeviceSession::devicesChanged, this, [this] {
     SceneModel& model = *window_->sceneModel();
     if (!session_->hasRobot() && liveRobot_) {
+      drawnJoints_.resize(0);
       model.clearRobot();
       model.removeFrame("F");
       model.removeFrame("T");
@@ -339,6 +340,17 @@ void Studio::updateScene() {
     const auto chain = core::robotModelByName(config_.robot_model);
     if (chain && static_cast<int>(state->joints_rad.size()) == chain->dof()) {
       const core::JointVector q = Eigen::Map<const core::JointVector>(state->joints_rad.data(), chain->dof());
+      // Encoder noise changes every state by a few thousandths of a degree; redrawing the arm
+      // for that costs a full geometry rebuild per frame and shows nothing.
+      constexpr double kDeadbandRad = 0.01 * 3.14159265358979323846 / 180.0;
+      const bool moved = drawnJoints_.size() != q.size() || (q - drawnJoints_).cwiseAbs().maxCoeff() > kDeadbandRad ||
+                         !(drawnX_WB_.matrix() == model.X_WB().matrix());
+      if (!moved) {
+        if (!X_WTc) X_WTc = model.X_WB() * drawnX_BF_ * config_.X_FTc;
+      } else {
+      drawnJoints_ = q;
+      drawnX_WB_ = model.X_WB();
+      drawnX_BF_ = state->X_BF;
       std::vector<core::Pose> X_BJ{core::Pose::Identity()};
       for (const core::Pose& X_BLink : chain->linkFrames(q)) X_BJ.push_back(X_BLink);
       model.setRobotJointFrames(std::move(X_BJ));
@@ -346,6 +358,7 @@ void Studio::updateScene() {
       model.setFrame("F", X_WF);
       model.setFrame("T", X_WF * config_.X_FT);
       if (!X_WTc) X_WTc = X_WF * config_.X_FTc;  // predicted while the tracker does not see it
+      }
       liveRobot_ = true;
     }
   }

@@ -17,6 +17,7 @@
 // configuration file and the active calibration file. GUI thread only.
 
 #include "pamc/core/StudioConfig.h"
+#include "pamc/core/kinematics/SerialChain.h"
 
 #include <QObject>
 #include <QString>
@@ -96,6 +97,10 @@ class Studio : public QObject {
   bool liveBodies_ = false;  // the demo scene's bodies were replaced by the tracker's
   bool liveRobot_ = false;
   bool framedLive_ = false;
+  // The robot as last drawn (joints, base, flange), for the display deadband.
+  core::JointVector drawnJoints_;
+  core::Pose drawnX_WB_ = core::Pose::Identity();
+  core::Pose drawnX_BF_ = core::Pose::Identity();
 };
 
 }  // namespace pamc::ui
