@@ -109,7 +109,11 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->installEventFilter(this);
 }
 
-Studio::~Studio() { window_->removeEventFilter(this); }
+Studio::~Studio() {
+  window_->removeEventFilter(this);
+  // Teleoperation ends before the devices it drives are closed.
+  teleopPanel_->disarm();
+}
 
 void Studio::start() {
   QSettings settings;
