@@ -136,7 +136,8 @@ void DevicePanel::refresh() {
     row.latency->setText(connected ? tr("%1 ms").arg(status.latency_ms, 0, 'f', 1) : QStringLiteral("-"));
     const QString error = connected ? QString::fromStdString(status.last_error) : row.openError;
     row.error->setText(error.isEmpty() ? tr("none") : error);
-    row.error->setStyleSheet(error.isEmpty() ? QString() : QStringLiteral("color: #d23030;"));
+    const QString sheet = error.isEmpty() ? QString() : QStringLiteral("color: #d23030;");
+    if (row.error->styleSheet() != sheet) row.error->setStyleSheet(sheet);
   };
   show(tracker_, session_->hasTracker(), session_->trackerStatus(), session_->trackerDescription());
   show(robot_, session_->hasRobot(), session_->robotStatus(), session_->robotDescription());

@@ -47,8 +47,9 @@ QProgressBar* usageBar(QWidget* parent, const QString& objectName) {
 void setUsage(QProgressBar* bar, double fraction) {
   const int percent = std::isfinite(fraction) ? static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * 100)) : 0;
   bar->setValue(percent);
-  bar->setStyleSheet(percent >= 90 ? QStringLiteral("QProgressBar::chunk { background: #d23030; }")
-                                   : QString());
+  // Restyling repolishes the widget: only when the colour changes.
+  const QString sheet = percent >= 90 ? QStringLiteral("QProgressBar::chunk { background: #d23030; }") : QString();
+  if (bar->styleSheet() != sheet) bar->setStyleSheet(sheet);
 }
 
 }  // namespace
