@@ -19,6 +19,9 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   InteractionStyle
 )
 
+# Only this layer declares Q_OBJECT classes, so only it runs moc.
+set(CMAKE_AUTOMOC ON)
+
 add_library(pamc_ui
   include/pamc/ui/CalibrationPanel.h
   include/pamc/ui/CalibrationStore.h
