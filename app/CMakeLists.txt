@@ -11,6 +11,7 @@ add_executable(pamc-cli
   cli/TeleopCommand.cpp
 )
 target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc_warnings)
+install(TARGETS pamc-cli)
 
 if(PAMC_BUILD_UI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio/CMakeLists.txt)
   add_subdirectory(studio)

@@ -17,7 +17,7 @@ endif()
 
 set(CPACK_PACKAGE_NAME pamc-studio)
 set(CPACK_PACKAGE_VENDOR "PAMC Studio developers")
-set(CPACK_PACKAGE_CONTACT "PAMC Studio developers <pamc-studio@localhost>")
+set(CPACK_PACKAGE_CONTACT "PAMC Studio developers")  # Maintainer; no project address exists yet
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_GENERATOR DEB)
@@ -27,11 +27,11 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # pamc-studio_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
-    "Operator software for camera robots: PAMC calibration and teleoperation\n"
-    "PAMC Studio calibrates a camera robot (Realman RM65) against an optical tracker\n"
-    "(Atracsys fusionTrack) with the PAMC hand-eye method, shows the scene in 3D and\n"
-    "teleoperates the robot from the tracker. pamc-cli is its headless command line.")
+# The summary (PROJECT_DESCRIPTION) becomes the first line.
+string(CONCAT CPACK_DEBIAN_PACKAGE_DESCRIPTION
+       "PAMC Studio calibrates a camera robot (Realman RM65) against an optical tracker "
+       "(Atracsys fusionTrack) with the PAMC hand-eye method, shows the scene in 3D and "
+       "teleoperates the robot from the tracker. pamc-cli is its headless command line.")
 # VTK loads OpenGL through GLX at run time (dlopen), which dpkg-shlibdeps cannot see.
 set(pamc_runtime_gl "libgl1, libglx-mesa0, libgl1-mesa-dri")
 find_program(PAMC_DPKG_SHLIBDEPS dpkg-shlibdeps)
@@ -41,10 +41,9 @@ if(PAMC_DPKG_SHLIBDEPS)
 else()
   # Debian 12's packages for the libraries the binaries link (ui/CMakeLists.txt lists the
   # VTK modules; all of them are in libvtk9.1).
-  set(CPACK_DEBIAN_PACKAGE_DEPENDS
-      "libc6, libstdc++6, libgcc-s1, libqt6core6, libqt6network6, libqt6gui6, libqt6widgets6, "
-      "libqt6opengl6, libqt6openglwidgets6, libqt6charts6, libvtk9.1, ${pamc_runtime_gl}")
-  string(REPLACE ";" "" CPACK_DEBIAN_PACKAGE_DEPENDS "${CPACK_DEBIAN_PACKAGE_DEPENDS}")
+  string(CONCAT CPACK_DEBIAN_PACKAGE_DEPENDS
+         "libc6, libstdc++6, libgcc-s1, libqt6core6, libqt6network6, libqt6gui6, libqt6widgets6, "
+         "libqt6opengl6, libqt6openglwidgets6, libqt6charts6, libvtk9.1, ${pamc_runtime_gl}")
 endif()
 
 include(CPack)

@@ -22,7 +22,7 @@ function(pamc_add_test name label)
 endfunction()
 
 add_subdirectory(core)
-set(layers devices app)
+set(layers devices app packaging)
 if(PAMC_BUILD_UI)
   list(APPEND layers ui)
 endif()

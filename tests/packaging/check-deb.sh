@@ -36,14 +36,14 @@ field() { dpkg-deb --field "$deb" "$1"; }
 depends=$(field Depends)
 [ -n "$depends" ] || { echo "$info" >&2; fail "no Depends field"; }
 echo "Depends: $depends"
-for pkg in libqt6core6 libqt6gui6 libqt6widgets6 libqt6network6 libqt6openglwidgets6 libqt6charts6 \
-           libvtk9.1 libglx-mesa0 libgl1-mesa-dri libstdc++6 libc6; do
-  grep -Eq "(^|, )$pkg( |,|$)" <<<"$depends" || fail "Depends lacks $pkg"
+dep_names=" $(tr ',|' '\n\n' <<<"$depends" | sed -E 's/^ *([^ (]+).*/\1/' | tr '\n' ' ')"
+depends_on() { [[ "$dep_names" == *" $1 "* ]]; }
+# Mesa's GLX driver is loaded at run time (no NEEDED entry): it must be listed explicitly.
+for pkg in libgl1 libglx-mesa0 libgl1-mesa-dri; do
+  depends_on "$pkg" || fail "Depends lacks $pkg"
 done
-# Every dependency must be satisfiable on this machine's distribution, i.e. a known package.
-IFS=',' read -ra deps <<<"$depends"
-for d in "${deps[@]}"; do
-  name=$(sed -E 's/^ *([^ (|]+).*/\1/' <<<"$d")
+# Every dependency must be a package known here (this is the distribution the package is for).
+for name in $dep_names; do
   dpkg-query -W -f='${Status}' "$name" 2>/dev/null | grep -q "install ok installed" ||
     fail "dependency $name is not an installed package here"
 done
@@ -67,6 +67,23 @@ for exe in pamc-cli pamc-studio; do
     fail "$exe has an RPATH into the build tree"
   fi
 done
+# Every shared library the binaries link directly must come from a package in Depends.
+for exe in pamc-cli pamc-studio; do
+  needed=$(readelf -d "$root/usr/bin/$exe" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+  [ -n "$needed" ] || fail "readelf found no NEEDED entries in $exe"
+  resolved=$(ldd "$root/usr/bin/$exe") || fail "ldd $exe failed"
+  for lib in $needed; do
+    path=$(awk -v l="$lib" '$1 == l && $2 == "=>" { print $3 }' <<<"$resolved")
+    [ -n "$path" ] && [ "$path" != "not" ] || fail "$exe needs $lib, which is not found on this system"
+    owner=""
+    for candidate in "$path" "$(realpath "$path")" "/usr$path" "${path#/usr}"; do
+      owner=$(dpkg -S "$candidate" 2>/dev/null | head -1 | cut -d: -f1) && [ -n "$owner" ] && break
+    done
+    [ -n "$owner" ] || fail "no Debian package owns $path ($exe needs $lib)"
+    depends_on "$owner" || fail "$exe needs $lib from $owner, which Depends lacks"
+  done
+  echo "$exe: $(wc -w <<<"$needed") shared libraries, all from packages in Depends"
+done
 if command -v desktop-file-validate >/dev/null; then
   desktop-file-validate "$root/usr/share/applications/pamc-studio.desktop" || fail "desktop entry is invalid"
 fi
@@ -79,15 +96,16 @@ fi
 grep -q "<release version=\"$version\"" "$root/usr/share/metainfo/io.pamc.Studio.metainfo.xml" ||
   fail "metainfo has no release $version"
 
-export XDG_CONFIG_HOME="$work/config" XDG_DATA_HOME="$work/data" HOME="$work/home"
-mkdir -p "$HOME"
+# Settings and history in the temporary folder, never the user's.
+export XDG_CONFIG_HOME="$work/config" XDG_DATA_HOME="$work/data" HOME="$work/home" XDG_RUNTIME_DIR="$work/run"
+mkdir -p "$HOME" && mkdir -m 700 "$XDG_RUNTIME_DIR"
 cd "$work"
 help=$("$root/usr/bin/pamc-cli" --help 2>&1)
 rc=$?
 [ $rc -eq 0 ] || { echo "$help" >&2; fail "pamc-cli --help exited $rc"; }
 grep -q "pamc-cli calibrate" <<<"$help" || { echo "$help" >&2; fail "pamc-cli --help does not list calibrate"; }
 echo "pamc-cli --help: $(wc -l <<<"$help") lines"
-studio_version=$("$root/usr/bin/pamc-studio" --version 2>&1) || fail "pamc-studio --version: $studio_version"
+studio_version=$(QT_QPA_PLATFORM=offscreen "$root/usr/bin/pamc-studio" --version) || fail "pamc-studio --version: $studio_version"
 [ "$studio_version" = "pamc-studio $version" ] || fail "pamc-studio --version says '$studio_version'"
 
 command -v xvfb-run >/dev/null || skip "xvfb-run is not installed: pamc-studio --screenshot not run (package checks passed)"
