@@ -13,6 +13,6 @@ add_executable(pamc-cli
 target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc_warnings)
 install(TARGETS pamc-cli)
 
-if(PAMC_BUILD_UI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio/CMakeLists.txt)
+if(PAMC_BUILD_UI)
   add_subdirectory(studio)
 endif()

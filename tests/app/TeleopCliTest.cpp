@@ -78,11 +78,15 @@ TEST_F(TeleopCli, DrivesTheFakeControllerFromTheFakeTrackerOverSockets) {
   const int base_port = 20000 + ::getpid() % 20000;
   const std::string tracker_port = std::to_string(base_port), robot_port = std::to_string(base_port + 1);
   const std::string cli = std::string(PAMC_BINARY_DIR) + "/bin/pamc-cli";
-  std::thread tracker([&] { std::system((cli + " fake-tracker --port " + tracker_port + " --duration 6 >/dev/null 2>&1").c_str()); });
+  std::thread tracker([&] { std::system((cli + " fake-tracker --source 'sim://?occlusions=0' --port " + tracker_port + " --duration 6 >/dev/null 2>&1").c_str()); });
   std::thread robot([&] { std::system((cli + " fake-robot --port " + robot_port + " --duration 6 >/dev/null 2>&1").c_str()); });
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   StudioConfig config;
   config.drift_body.reset();
+  // Three processes share the machine with the rest of the suite: wide time limits keep a
+  // scheduling hiccup from halting (the limits are tested in simulated time elsewhere).
+  config.safety.max_data_age_ms = 400.0;
+  config.safety.robot_ack_timeout_ms = 1000.0;
   writeStudioConfig(dir_ / "studio.json", config);
   CalibrationResult r;
   r.method = "manual";
