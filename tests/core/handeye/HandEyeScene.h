@@ -5,6 +5,7 @@
 #include "SyntheticScene.h"
 
 #include "pamc/core/Samples.h"
+#include "pamc/core/kinematics/SerialChain.h"
 
 #include <numbers>
 
@@ -26,6 +27,36 @@ inline core::SampleSet multiPoseSet(const Scene& scene, int n, double max_angle_
     const Pose X_BF_true = randomFlangePose(rng, max_angle_rad);
     core::Sample s = observe(scene, X_BF_true, rng, noise.tracker_mm, noise.tracker_rad);
     if (noise.robot_mm > 0.0 || noise.robot_rad > 0.0) s.X_BF = perturbed(X_BF_true, rng, noise.robot_mm, noise.robot_rad);
+    set.samples.push_back(s);
+  }
+  return set;
+}
+
+// A flange pose the RM65 reaches (uniform joint angles within its limits, by rejection), at least
+// 150 mm above its base plane, and rotated by at most max_angle_rad from a downward-looking tool:
+// the scene of issue 3, "flange poses spread over the RM65's workspace".
+inline Pose rm65WorkspacePose(std::mt19937_64& rng, double max_angle_rad) {
+  static const core::SerialChain arm = core::rm65b();
+  const Eigen::Matrix3d R_down = Eigen::AngleAxisd(3.14159265358979323846, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (;;) {
+    core::JointVector q(arm.dof());
+    for (int j = 0; j < arm.dof(); ++j)
+      q[j] = std::uniform_real_distribution<double>(arm.joints()[j].min_rad, arm.joints()[j].max_rad)(rng);
+    const Pose X_BF = arm.forward(q);
+    if (X_BF.translation().z() < 150.0) continue;
+    if (core::rotationAngle(R_down.transpose() * X_BF.linear()) > max_angle_rad) continue;
+    return X_BF;
+  }
+}
+
+// n postures spread over the RM65's workspace (rm65WorkspacePose), seen with the given noise.
+inline core::SampleSet workspaceSet(const Scene& scene, int n, double max_angle_rad, std::mt19937_64& rng,
+                                    const NoiseLevels& noise) {
+  core::SampleSet set;
+  for (int i = 0; i < n; ++i) {
+    const Pose X_BF_true = rm65WorkspacePose(rng, max_angle_rad);
+    core::Sample s = observe(scene, X_BF_true, rng, noise.tracker_mm, noise.tracker_rad);
+    s.X_BF = perturbed(X_BF_true, rng, noise.robot_mm, noise.robot_rad);
     set.samples.push_back(s);
   }
   return set;

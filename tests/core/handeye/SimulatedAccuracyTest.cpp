@@ -1,7 +1,7 @@
 // The simulated-accuracy benchmark of issue 3 ("What it must show"), with deterministic seeds:
-// 20 postures with rotations up to 70 degrees, tracker noise 0.1 mm / 0.05 deg, robot noise
-// 0.05 mm / 0.01 deg, 50 noise draws. The optimum the data allow is the same refinement started
-// at the true answer. Prints the full method x case x error table.
+// 20 postures the RM65 reaches over its workspace, with rotations up to 70 degrees, tracker noise
+// 0.1 mm / 0.05 deg, robot noise 0.05 mm / 0.01 deg, 50 noise draws. The optimum the data allow
+// is the same refinement started at the true answer. Prints the full method x case x error table.
 #include "pamc/core/Deviation.h"
 #include "pamc/core/handeye/HandEyeCalibration.h"
 
@@ -58,7 +58,7 @@ const Benchmark& benchmark() {
     for (int draw = 0; draw < kDraws; ++draw) {
       std::mt19937_64 rng(7000 + static_cast<std::uint64_t>(draw));
       const Scene scene = randomScene(rng);
-      const SampleSet set = multiPoseSet(scene, kPostures, 70.0 * kDeg, rng, issueNoise());
+      const SampleSet set = workspaceSet(scene, kPostures, 70.0 * kDeg, rng, issueNoise());
       SampleSet glitched = set;
       // Two tracking glitches of 2 to 8 mm and 0.5 to 2 degrees.
       std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -126,9 +126,9 @@ double bestClosedForm(const std::map<std::string, Errors>& errors, bool position
 TEST(SimulatedAccuracy, OptimumIsWhatTheIssueExpects) {
   const Errors& opt = benchmark().clean.at("optimum");
   // "near 0.1 mm and 0.012 deg" on this scene.
-  EXPECT_GT(opt.rmsPosition(), 0.03);
-  EXPECT_LT(opt.rmsPosition(), 0.3);
-  EXPECT_LT(opt.rmsRotation() / kDeg, 0.03);
+  EXPECT_GT(opt.rmsPosition(), 0.05);
+  EXPECT_LT(opt.rmsPosition(), 0.2);
+  EXPECT_LT(opt.rmsRotation() / kDeg, 0.02);
 }
 
 TEST(SimulatedAccuracy, MlIsWithinTenPercentOfTheOptimum) {
@@ -140,18 +140,16 @@ TEST(SimulatedAccuracy, MlIsWithinTenPercentOfTheOptimum) {
               ml.rmsRotation() / opt.rmsRotation());
 }
 
-// The issue asks for 1.5 times lower than the best closed form. ml sits at the optimum (test
-// above), so the ratio is set by the closed forms: all but Daniilidis are about 2 times worse;
-// Daniilidis (whose dual-quaternion constraints use the translations for the rotation too) is
-// about 1.4 times worse on these draws, so for it the test asks 1.3 and the gap is reported.
+// The issue asks for 1.5 times lower than the best closed form. The closed forms take the base
+// rotation from the relative rotations alone; ml also uses what the positions, spread over the
+// workspace, say about it, which is why the gap grows with the spread of the postures.
 TEST(SimulatedAccuracy, MlIsMuchBetterThanEveryClosedForm) {
   const Benchmark& b = benchmark();
   const Errors& ml = b.clean.at("ml");
   for (ClosedFormSolver s : kSolvers) {
     const Errors& e = b.clean.at(std::string(solverName(s)));
-    const double required = s == ClosedFormSolver::Daniilidis ? 1.3 : 1.5;
-    EXPECT_GE(e.rmsPosition(), required * ml.rmsPosition()) << solverName(s);
-    EXPECT_GE(e.rmsRotation(), required * ml.rmsRotation()) << solverName(s);
+    EXPECT_GE(e.rmsPosition(), 1.5 * ml.rmsPosition()) << solverName(s);
+    EXPECT_GE(e.rmsRotation(), 1.5 * ml.rmsRotation()) << solverName(s);
   }
   const double best_p = bestClosedForm(b.clean, true), best_r = bestClosedForm(b.clean, false);
   std::printf("best closed-form / ml: position %.3f, rotation %.3f\n", best_p / ml.rmsPosition(),
