@@ -8,9 +8,26 @@ include(GNUInstallDirs)
 
 if(PAMC_BUILD_UI)
   install(FILES pamc-studio.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
-  # Only the scalable icon: no SVG rasteriser from Debian is a build dependency, and the
-  # desktops that read hicolor render the SVG at any size.
   install(FILES icons/pamc-studio.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
+  # The usual hicolor PNG sizes, rasterised from the SVG at build time (Qt SVG, a build
+  # dependency only: the package ships the PNGs).
+  find_package(Qt6 REQUIRED COMPONENTS Gui Svg)
+  add_executable(pamc-render-icons tools/render-icons.cpp)
+  target_link_libraries(pamc-render-icons PRIVATE Qt6::Gui Qt6::Svg pamc_warnings)
+  set(pamc_icon_sizes 16 22 24 32 48 64 128 256 512)
+  set(pamc_icon_dir ${CMAKE_CURRENT_BINARY_DIR}/icons)
+  set(pamc_icon_pngs)
+  foreach(size IN LISTS pamc_icon_sizes)
+    list(APPEND pamc_icon_pngs ${pamc_icon_dir}/${size}x${size}/pamc-studio.png)
+    install(FILES ${pamc_icon_dir}/${size}x${size}/pamc-studio.png
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/${size}x${size}/apps)
+  endforeach()
+  add_custom_command(OUTPUT ${pamc_icon_pngs}
+                     COMMAND pamc-render-icons ${CMAKE_CURRENT_SOURCE_DIR}/icons/pamc-studio.svg ${pamc_icon_dir}
+                             ${pamc_icon_sizes}
+                     DEPENDS pamc-render-icons icons/pamc-studio.svg
+                     COMMENT "Rasterising the application icon")
+  add_custom_target(pamc-icons ALL DEPENDS ${pamc_icon_pngs})
   configure_file(io.pamc.Studio.metainfo.xml.in ${CMAKE_CURRENT_BINARY_DIR}/io.pamc.Studio.metainfo.xml @ONLY)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/io.pamc.Studio.metainfo.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/metainfo)
 endif()

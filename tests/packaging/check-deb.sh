@@ -56,6 +56,15 @@ for f in ./usr/bin/pamc-cli ./usr/bin/pamc-studio \
          ./usr/share/metainfo/io.pamc.Studio.metainfo.xml; do
   grep -Eq " $f$" <<<"$contents" || { echo "$contents" >&2; fail "package lacks $f"; }
 done
+# The icon in the usual hicolor sizes, each a PNG of its stated size (IHDR width and height).
+for size in 16 22 24 32 48 64 128 256 512; do
+  png=./usr/share/icons/hicolor/${size}x${size}/apps/pamc-studio.png
+  grep -Eq " $png$" <<<"$contents" || fail "package lacks $png"
+  dims=$(dpkg-deb --fsys-tarfile "$deb" | tar -xOf - "$png" | od -An -tu1 -j16 -N8 | tr -s ' ')
+  [ "$dims" = " 0 0 $((size >> 8)) $((size & 255)) 0 0 $((size >> 8)) $((size & 255))" ] ||
+    fail "$png is not a ${size}x${size} PNG (IHDR bytes:$dims)"
+done
+! grep -q "pamc-render-icons" <<<"$contents" || fail "the build-time icon renderer is in the package"
 ! grep -Eq "\.(a|h|cmake)$| ./usr/include/| ./usr/lib/cmake/" <<<"$contents" ||
   { echo "$contents" >&2; fail "package holds development files"; }
 
