@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # usage: check-deb.sh CMAKE BUILD_DIR VERSION
 # Builds pamc-studio_<VERSION>_<arch>.deb with cpack into a temporary folder, checks it with
-# dpkg-deb (control fields, files), extracts it into a clean root and runs pamc-cli --help and
+# dpkg-deb (control fields, files), installs it with dpkg -i into a clean root and runs pamc-cli --help and
 # pamc-studio --sim --screenshot from there. Exit 0 pass, 1 fail, 77 skip.
 set -uo pipefail
 
@@ -68,9 +68,16 @@ done
 ! grep -Eq "\.(a|h|cmake)$| ./usr/include/| ./usr/lib/cmake/" <<<"$contents" ||
   { echo "$contents" >&2; fail "package holds development files"; }
 
-# A clean root: the files of the package and nothing from the build tree.
+# A clean root: dpkg -i into an empty dpkg database of its own, so the package's files (and
+# nothing from the build tree) are what runs below. Its dependencies are this machine's, checked
+# above, hence --force-depends.
 root="$work/root"
-dpkg-deb -x "$deb" "$root" || fail "dpkg-deb -x failed"
+mkdir -p "$root/var/lib/dpkg/info" "$root/var/lib/dpkg/updates" && touch "$root/var/lib/dpkg/status"
+dpkg --root="$root" --log=/dev/null --force-depends --force-not-root --force-script-chrootless -i "$deb" \
+  >"$work/dpkg.log" 2>&1 || { cat "$work/dpkg.log" >&2; fail "dpkg -i into $root failed"; }
+status=$(dpkg --root="$root" -s pamc-studio 2>/dev/null | sed -n 's/^Status: //p')
+[ "$status" = "install ok installed" ] || fail "dpkg --root says pamc-studio is '$status'"
+echo "dpkg -i into a clean root: $(dpkg --root="$root" -L pamc-studio | wc -l) paths"
 for exe in pamc-cli pamc-studio; do
   if readelf -d "$root/usr/bin/$exe" | grep -E "R(UN)?PATH" | grep -q "$build"; then
     fail "$exe has an RPATH into the build tree"
