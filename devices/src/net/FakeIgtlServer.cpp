@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <list>
 #include <mutex>
@@ -59,9 +58,7 @@ struct FakeIgtlServer::Impl {
   FakeIgtlServerOptions options;
   net::Socket listener;
   std::uint16_t bound = 0;
-  std::thread thread;
-  std::atomic<bool> stopping{false};
-  net::Waker waker;
+  net::WorkerThread worker;
 
   mutable std::mutex mutex;  // guards clients, chunk, frames_sent
   std::list<Client> clients;
@@ -119,9 +116,9 @@ struct FakeIgtlServer::Impl {
   void run() {
     const double period = options.rate_hz > 0 ? 1.0 / options.rate_hz : 0.0;
     double next_tick = net::monotonicSeconds();
-    while (!stopping) {
+    while (!worker.stopRequested()) {
       std::vector<pollfd> fds;
-      fds.push_back({waker.fd(), POLLIN, 0});
+      fds.push_back({worker.waker().fd(), POLLIN, 0});
       fds.push_back({listener.fd(), POLLIN, 0});
       bool chunked_pending = false;
       {
@@ -136,7 +133,7 @@ struct FakeIgtlServer::Impl {
         timeout_ms = std::clamp(static_cast<int>(std::ceil((next_tick - net::monotonicSeconds()) * 1000.0)), 0, 100);
       if (chunked_pending) timeout_ms = std::min(timeout_ms, 1);
       ::poll(fds.data(), fds.size(), timeout_ms);
-      if (fds[0].revents) waker.drain();
+      if (fds[0].revents) worker.waker().drain();
       if (chunked_pending) std::this_thread::sleep_for(std::chrono::microseconds(500));
 
       if (fds[1].revents) {
@@ -172,20 +169,17 @@ FakeIgtlServer::FakeIgtlServer(FakeIgtlServerOptions options) : impl_(std::make_
 FakeIgtlServer::~FakeIgtlServer() { stop(); }
 
 void FakeIgtlServer::start() {
-  if (impl_->thread.joinable()) return;
+  if (impl_->worker.running()) return;
   std::string error;
   impl_->listener = net::listenTcp(impl_->options.host, impl_->options.port, error);
   if (!impl_->listener.valid()) throw std::runtime_error("fake OpenIGTLink server: " + error);
   impl_->bound = net::boundPort(impl_->listener);
-  impl_->stopping = false;
-  impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->worker.start([this] { impl_->run(); });
 }
 
 void FakeIgtlServer::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping = true;
-  impl_->waker.wake();
-  impl_->thread.join();
+  if (!impl_->worker.running()) return;
+  impl_->worker.stop();
   std::lock_guard lock(impl_->mutex);
   impl_->clients.clear();
   impl_->listener.close();
@@ -196,13 +190,13 @@ std::uint16_t FakeIgtlServer::port() const { return impl_->bound; }
 void FakeIgtlServer::publish(const TrackerFrame& frame) {
   std::lock_guard lock(impl_->mutex);
   impl_->queueFrame(frame);
-  impl_->waker.wake();
+  impl_->worker.waker().wake();
 }
 
 void FakeIgtlServer::sendRaw(std::span<const std::uint8_t> bytes) {
   std::lock_guard lock(impl_->mutex);
   for (Impl::Client& c : impl_->clients) c.out.insert(c.out.end(), bytes.begin(), bytes.end());
-  impl_->waker.wake();
+  impl_->worker.waker().wake();
 }
 
 void FakeIgtlServer::setChunkSize(std::size_t bytes) {

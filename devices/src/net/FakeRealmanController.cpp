@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <deque>
 #include <list>
@@ -44,9 +43,7 @@ struct FakeRealmanController::Impl {
   core::SerialChain chain;
   net::Socket listener;
   std::uint16_t bound = 0;
-  std::thread thread;
-  std::atomic<bool> stopping{false};
-  net::Waker waker;
+  net::WorkerThread worker;
 
   mutable std::mutex mutex;  // guards everything below
   std::list<Client> clients;
@@ -204,8 +201,8 @@ struct FakeRealmanController::Impl {
 
   void run() {
     double last = net::monotonicSeconds();
-    while (!stopping) {
-      std::vector<pollfd> fds{{waker.fd(), POLLIN, 0}, {listener.fd(), POLLIN, 0}};
+    while (!worker.stopRequested()) {
+      std::vector<pollfd> fds{{worker.waker().fd(), POLLIN, 0}, {listener.fd(), POLLIN, 0}};
       bool chunked_pending = false;
       {
         std::lock_guard lock(mutex);
@@ -215,7 +212,7 @@ struct FakeRealmanController::Impl {
         }
       }
       ::poll(fds.data(), fds.size(), chunked_pending ? 1 : static_cast<int>(options.step_s * 1000));
-      if (fds[0].revents) waker.drain();
+      if (fds[0].revents) worker.waker().drain();
       if (chunked_pending) std::this_thread::sleep_for(std::chrono::microseconds(500));
       const double now = net::monotonicSeconds();
       std::lock_guard lock(mutex);
@@ -242,20 +239,17 @@ FakeRealmanController::FakeRealmanController(FakeRealmanOptions options)
 FakeRealmanController::~FakeRealmanController() { stop(); }
 
 void FakeRealmanController::start() {
-  if (impl_->thread.joinable()) return;
+  if (impl_->worker.running()) return;
   std::string error;
   impl_->listener = net::listenTcp(impl_->options.host, impl_->options.port, error);
   if (!impl_->listener.valid()) throw std::runtime_error("fake Realman controller: " + error);
   impl_->bound = net::boundPort(impl_->listener);
-  impl_->stopping = false;
-  impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->worker.start([this] { impl_->run(); });
 }
 
 void FakeRealmanController::stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->stopping = true;
-  impl_->waker.wake();
-  impl_->thread.join();
+  if (!impl_->worker.running()) return;
+  impl_->worker.stop();
   std::lock_guard lock(impl_->mutex);
   impl_->clients.clear();
   impl_->listener.close();
@@ -323,7 +317,7 @@ void FakeRealmanController::injectError(int code) {
 void FakeRealmanController::sendRaw(const std::string& bytes) {
   std::lock_guard lock(impl_->mutex);
   for (Impl::Client& c : impl_->clients) c.out += bytes;
-  impl_->waker.wake();
+  impl_->worker.waker().wake();
 }
 
 void FakeRealmanController::dropClients() {

@@ -44,16 +44,13 @@ IgtlTrackerOptions parseIgtlUri(const std::string& uri) {
 struct IgtlTracker::Impl {
   IgtlTrackerOptions options;
   FrameHandler handler;
-  std::thread thread;
-  std::atomic<bool> stopping{false};
-  net::Waker waker;
+  net::WorkerThread worker;
 
   mutable std::mutex mutex;  // guards the fields below
   DeviceStatus state;
   IgtlTrackerStats counters;
   std::deque<double> emitted;  // local times of the frames of the last second
   double last_emit = 0.0;
-  bool running = false;
 
   // Thread-only state.
   std::set<std::string> known;
@@ -143,23 +140,16 @@ struct IgtlTracker::Impl {
     }
   }
 
-  // Sleeps up to seconds, returning early when stop() is called.
-  void pause(double seconds) {
-    pollfd p{waker.fd(), POLLIN, 0};
-    ::poll(&p, 1, static_cast<int>(seconds * 1000));
-    waker.drain();
-  }
-
   void session(net::Socket& socket) {
     igtl::StreamParser parser(options.max_body_bytes);
     std::array<std::uint8_t, 16384> buffer{};
     std::vector<igtl::Message> messages;
     std::size_t seen_crc = 0, seen_unknown = 0, seen_bad = 0;
-    while (!stopping) {
-      pollfd fds[2] = {{socket.fd(), POLLIN, 0}, {waker.fd(), POLLIN, 0}};
+    while (!worker.stopRequested()) {
+      pollfd fds[2] = {{socket.fd(), POLLIN, 0}, {worker.waker().fd(), POLLIN, 0}};
       const int timeout_ms = pending ? std::max(1, static_cast<int>(options.frame_gap_s * 1000)) : 100;
       ::poll(fds, 2, timeout_ms);
-      if (fds[1].revents) waker.drain();
+      if (fds[1].revents) worker.waker().drain();
       if (fds[0].revents) {
         const long n = net::receiveSome(socket, buffer);
         if (n < 0) {
@@ -201,13 +191,13 @@ struct IgtlTracker::Impl {
   }
 
   void run() {
-    while (!stopping) {
+    while (!worker.stopRequested()) {
       setLink(Link::Connecting);
       std::string error;
       net::Socket socket = net::connectTcp(options.host, options.port, options.connect_timeout_s, error);
       if (!socket.valid()) {
         setLink(Link::Failed, &error);
-        pause(options.reconnect_interval_s);
+        worker.pause(options.reconnect_interval_s);
         continue;
       }
       {
@@ -224,7 +214,7 @@ struct IgtlTracker::Impl {
         session(socket);
       }
       socket.close();
-      if (!stopping) pause(options.reconnect_interval_s);
+      if (!worker.stopRequested()) worker.pause(options.reconnect_interval_s);
     }
     setLink(Link::Disconnected);
   }
@@ -243,24 +233,13 @@ std::string IgtlTracker::describe() const {
 }
 
 void IgtlTracker::start(FrameHandler handler) {
-  std::lock_guard lock(impl_->mutex);
-  if (impl_->running) return;
-  impl_->running = true;
-  impl_->stopping = false;
+  std::lock_guard lock(impl_->mutex);  // a second start() waits, then sees the first
+  if (impl_->worker.running()) return;
   impl_->handler = std::move(handler);
-  impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->worker.start([this] { impl_->run(); });
 }
 
-void IgtlTracker::stop() {
-  {
-    std::lock_guard lock(impl_->mutex);
-    if (!impl_->running) return;
-    impl_->running = false;
-  }
-  impl_->stopping = true;
-  impl_->waker.wake();
-  if (impl_->thread.joinable()) impl_->thread.join();
-}
+void IgtlTracker::stop() { impl_->worker.stop(); }
 
 DeviceStatus IgtlTracker::status() const {
   std::lock_guard lock(impl_->mutex);

@@ -189,6 +189,37 @@ void Waker::drain() {
   }
 }
 
+bool WorkerThread::running() const {
+  std::lock_guard lock(mutex_);
+  return running_;
+}
+
+bool WorkerThread::start(std::function<void()> loop) {
+  std::lock_guard lock(mutex_);
+  if (running_) return false;
+  running_ = true;
+  stopping_ = false;
+  thread_ = std::thread(std::move(loop));
+  return true;
+}
+
+void WorkerThread::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!running_) return;
+    running_ = false;
+  }
+  stopping_ = true;
+  waker_.wake();
+  if (thread_.joinable()) thread_.join();
+}
+
+void WorkerThread::pause(double seconds) {
+  pollfd p{waker_.fd(), POLLIN, 0};
+  ::poll(&p, 1, static_cast<int>(seconds * 1000));
+  waker_.drain();
+}
+
 double monotonicSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }

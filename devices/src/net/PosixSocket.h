@@ -1,13 +1,18 @@
 #pragma once
 // The few POSIX socket operations the network drivers and their simulators share: a TCP
 // connect with a time limit, a listening socket on an ephemeral or given port, non-blocking
-// sends, and a pipe that wakes a poll() loop from another thread. Private to devices/src/net.
+// sends, a pipe that wakes a poll() loop from another thread, and the worker thread that runs
+// such a loop. Private to devices/src/net.
 //
 // Threading: a Socket belongs to one thread; Waker::wake() may be called from any thread.
 
+#include <atomic>
 #include <cstdint>
+#include <functional>
+#include <mutex>
 #include <span>
 #include <string>
+#include <thread>
 
 namespace pamc::devices::net {
 
@@ -60,6 +65,33 @@ class Waker {
  private:
   int read_fd_ = -1;
   int write_fd_ = -1;
+};
+
+// The thread a driver or fake server runs its poll() loop on. The loop polls waker().fd() with
+// its sockets and returns once stopRequested(); stop() raises that flag, wakes the loop and joins.
+// Threading: start() and stop() from the owner; stopRequested(), waker() and pause() from any.
+class WorkerThread {
+ public:
+  WorkerThread() = default;
+  ~WorkerThread() { stop(); }
+  WorkerThread(const WorkerThread&) = delete;
+  WorkerThread& operator=(const WorkerThread&) = delete;
+
+  bool running() const;
+  // Runs loop on a new thread; false (and nothing done) when one is already running.
+  bool start(std::function<void()> loop);
+  void stop();
+  bool stopRequested() const { return stopping_; }
+  Waker& waker() { return waker_; }
+  // Sleeps up to seconds, returning early when woken (by stop() among others).
+  void pause(double seconds);
+
+ private:
+  mutable std::mutex mutex_;
+  bool running_ = false;
+  std::atomic<bool> stopping_{false};
+  Waker waker_;
+  std::thread thread_;
 };
 
 double monotonicSeconds();

@@ -8,14 +8,12 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <deque>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 namespace pamc::devices {
 
@@ -53,9 +51,7 @@ struct RealmanRobot::Impl {
   double poll_period = 0.05;
   double reply_timeout = 0.15;
   StateHandler handler;
-  std::thread thread;
-  std::atomic<bool> stopping{false};
-  net::Waker waker;
+  net::WorkerThread worker;
 
   mutable std::mutex mutex;  // guards the fields below
   DeviceStatus state;
@@ -63,7 +59,6 @@ struct RealmanRobot::Impl {
   RealmanStats counters;
   std::deque<std::string> queue;  // commands waiting for the robot's thread
   std::deque<double> state_times;
-  bool running = false;
   bool moving = false;
   bool streaming = false;
   std::vector<double> stream_target;
@@ -91,7 +86,7 @@ struct RealmanRobot::Impl {
   void enqueue(std::string command, bool urgent = false) {
     if (urgent) queue.push_front(std::move(command));
     else queue.push_back(std::move(command));
-    waker.wake();
+    worker.waker().wake();
   }
 
   // Returns whether the reply answers the outstanding state poll: a state, or an unusable reply
@@ -186,7 +181,7 @@ struct RealmanRobot::Impl {
     auto send = [&](const std::string& text) {
       return net::sendAll(socket, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), 0.05);
     };
-    while (!stopping) {
+    while (!worker.stopRequested()) {
       double now = net::monotonicSeconds();
       if (now >= next_poll) {
         if (!outstanding) {
@@ -220,9 +215,9 @@ struct RealmanRobot::Impl {
         if (streaming && options.stream_timeout_s > 0) wake_at = std::min(wake_at, stream_time + options.stream_timeout_s);
       }
       const int timeout_ms = std::clamp(static_cast<int>(std::ceil((wake_at - now) * 1000.0)), 1, 100);
-      pollfd fds[2] = {{socket.fd(), POLLIN, 0}, {waker.fd(), POLLIN, 0}};
+      pollfd fds[2] = {{socket.fd(), POLLIN, 0}, {worker.waker().fd(), POLLIN, 0}};
       ::poll(fds, 2, timeout_ms);
-      if (fds[1].revents) waker.drain();
+      if (fds[1].revents) worker.waker().drain();
       now = net::monotonicSeconds();
       if (fds[0].revents) {
         const long n = net::receiveSome(socket, std::span(reinterpret_cast<std::uint8_t*>(buffer.data()), buffer.size()));
@@ -253,14 +248,8 @@ struct RealmanRobot::Impl {
     if (slow_down) send(realman::encodeSlowStop());
   }
 
-  void pause(double seconds) {
-    pollfd p{waker.fd(), POLLIN, 0};
-    ::poll(&p, 1, static_cast<int>(seconds * 1000));
-    waker.drain();
-  }
-
   void run() {
-    while (!stopping) {
+    while (!worker.stopRequested()) {
       {
         std::lock_guard lock(mutex);
         state.link = Link::Connecting;
@@ -280,7 +269,7 @@ struct RealmanRobot::Impl {
         session(socket);
         socket.close();
       }
-      if (!stopping) pause(options.reconnect_interval_s);
+      if (!worker.stopRequested()) worker.pause(options.reconnect_interval_s);
     }
     std::lock_guard lock(mutex);
     state.link = Link::Disconnected;
@@ -304,23 +293,12 @@ double RealmanRobot::effectivePollPeriod() const { return impl_->poll_period; }
 
 void RealmanRobot::start(StateHandler handler) {
   std::lock_guard lock(impl_->mutex);
-  if (impl_->running) return;
-  impl_->running = true;
-  impl_->stopping = false;
+  if (impl_->worker.running()) return;
   impl_->handler = std::move(handler);
-  impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->worker.start([this] { impl_->run(); });
 }
 
-void RealmanRobot::stop() {
-  {
-    std::lock_guard lock(impl_->mutex);
-    if (!impl_->running) return;
-    impl_->running = false;
-  }
-  impl_->stopping = true;
-  impl_->waker.wake();
-  if (impl_->thread.joinable()) impl_->thread.join();
-}
+void RealmanRobot::stop() { impl_->worker.stop(); }
 
 DeviceStatus RealmanRobot::status() const {
   std::lock_guard lock(impl_->mutex);
