@@ -5,3 +5,4 @@ target_include_directories(pamc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.
 add_subdirectory(kinematics)
 add_subdirectory(handeye)
 add_subdirectory(teleop)
+add_subdirectory(report)

@@ -14,6 +14,8 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::array<std::string_view, 4> kNames{"pamc", "multi-pose", "single-axis", "small-rotation"};
 
+}  // namespace
+
 void settleAt(SimulatedStudio& studio, const core::JointVector& q) {
   std::string why;
   if (!studio.moveJoints(std::vector<double>(q.data(), q.data() + q.size()), 0.5, &why))
@@ -23,8 +25,7 @@ void settleAt(SimulatedStudio& studio, const core::JointVector& q) {
   studio.takeFrames();
 }
 
-// Collects `frames` samples of `body` with the reference visible in the same frame.
-std::vector<core::Sample> capture(SimulatedStudio& studio, const char* body, int frames) {
+std::vector<core::Sample> captureSamples(SimulatedStudio& studio, const char* body, int frames) {
   std::vector<core::Sample> out;
   const double deadline = studio.time() + 10.0;
   while (static_cast<int>(out.size()) < frames) {
@@ -40,13 +41,25 @@ std::vector<core::Sample> capture(SimulatedStudio& studio, const char* body, int
   return out;
 }
 
-core::Sample averaged(const std::vector<core::Sample>& frames) {
+core::Sample averagedSample(const std::vector<core::Sample>& frames) {
   std::vector<core::Pose> flange, body;
   for (const auto& s : frames) flange.push_back(s.X_BF), body.push_back(s.X_WM);
   return {core::poseMean(flange), core::poseMean(body), frames.back().time_s};
 }
 
-}  // namespace
+std::vector<core::JointVector> spreadPostures(const core::SerialChain& arm, const core::JointVector& home, int count,
+                                              std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double spread_deg[] = {30, 20, 20, 45, 30, 60, 30};
+  std::vector<core::JointVector> targets;
+  while (static_cast<int>(targets.size()) < count) {
+    core::JointVector q = home;
+    for (int i = 0; i < arm.dof(); ++i) q[i] += spread_deg[std::min(i, 6)] * kDeg * u(rng);
+    if (arm.limitViolation(q) || arm.conditionNumber(q) > 50.0) continue;
+    targets.push_back(q);
+  }
+  return targets;
+}
 
 std::span<const std::string_view> scenarioNames() { return kNames; }
 
@@ -69,20 +82,14 @@ ScenarioCapture simulateScenario(std::string_view name, const StudioConfig& base
   if (name == "pamc") {
     settleAt(studio, home);
     out.samples.X_FTc = studio.truth().X_FTc_design;
-    out.samples.samples = capture(studio, kCrbmBody, count ? count : 30);
+    out.samples.samples = captureSamples(studio, kCrbmBody, count ? count : 30);
     return out;
   }
 
   const int postures = count ? count : 15;
   std::vector<core::JointVector> targets;
   if (name == "multi-pose") {
-    const double spread_deg[] = {30, 20, 20, 45, 30, 60, 30};
-    while (static_cast<int>(targets.size()) < postures) {
-      core::JointVector q = home;
-      for (int i = 0; i < arm.dof(); ++i) q[i] += spread_deg[std::min(i, 6)] * kDeg * u(rng);
-      if (arm.limitViolation(q) || arm.conditionNumber(q) > 50.0) continue;
-      targets.push_back(q);
-    }
+    targets = spreadPostures(arm, home, postures, rng);
   } else if (name == "single-axis") {
     for (int k = 0; k < postures; ++k) {
       core::JointVector q = home;
@@ -104,7 +111,7 @@ ScenarioCapture simulateScenario(std::string_view name, const StudioConfig& base
   }
   for (const core::JointVector& q : targets) {
     settleAt(studio, q);
-    out.samples.samples.push_back(averaged(capture(studio, kGrbmBody, 10)));
+    out.samples.samples.push_back(averagedSample(captureSamples(studio, kGrbmBody, 10)));
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #include "pamc/core/Samples.h"
 #include "pamc/devices/sim/SimulatedStudio.h"
 
+#include <random>
 #include <span>
 #include <string>
 #include <string_view>
@@ -31,5 +32,19 @@ std::span<const std::string_view> scenarioNames();
 // the studio never shows the needed bodies (all frames occluded for 10 simulated seconds).
 // count 0 picks the scenario's default.
 ScenarioCapture simulateScenario(std::string_view name, const StudioConfig& config, int count = 0);
+
+// The steps the scenarios are made of, for drivers of their own (pamc-cli experiment).
+// Moves the robot to q at half speed and waits until it has settled (std::logic_error if the
+// simulated robot refuses the posture).
+void settleAt(SimulatedStudio& studio, const core::JointVector& q);
+// Collects `frames` samples of `body` with the reference visible in the same frame
+// (std::runtime_error when the body stays hidden for 10 simulated seconds).
+std::vector<core::Sample> captureSamples(SimulatedStudio& studio, const char* body, int frames);
+// One sample from several frames at one posture: the SE(3) means of flange and body poses.
+core::Sample averagedSample(const std::vector<core::Sample>& frames);
+// `count` random postures around home, spread over all joints (the multi-pose scenario's),
+// within the joint limits and away from singularities.
+std::vector<core::JointVector> spreadPostures(const core::SerialChain& arm, const core::JointVector& home, int count,
+                                              std::mt19937_64& rng);
 
 }  // namespace pamc::devices
