@@ -93,52 +93,49 @@ DeviceSession::~DeviceSession() {
 
 bool DeviceSession::connectTracker(const QString& uri, QString* error) {
   disconnectTracker();
-  try {
+  return opening(error, [&] {
     auto tracker = devices::openTracker(uri.trimmed().toStdString(), *context_);
-    std::weak_ptr<Feed> feed = feed_;
     {
       std::lock_guard lock(feed_->mutex);
       feed_->ring.clear();
       feed_->sequence = 0;
     }
     seenSequence_ = 0;
-    tracker->start([feed](const devices::TrackerFrame& frame) {
+    tracker->start([feed = std::weak_ptr<Feed>(feed_)](const devices::TrackerFrame& frame) {
       if (auto f = feed.lock()) f->onFrame(frame);
     });
     tracker_ = std::move(tracker);
     trackerUri_ = uri.trimmed();
-  } catch (const std::exception& e) {
-    if (error) *error = QString::fromUtf8(e.what());
-    resetContextIfIdle();
-    emit devicesChanged();
-    return false;
-  }
-  emit devicesChanged();
-  return true;
+  });
 }
 
 bool DeviceSession::connectRobot(const QString& uri, QString* error) {
   disconnectRobot();
-  try {
+  return opening(error, [&] {
     auto robot = devices::openRobot(uri.trimmed().toStdString(), *context_);
-    std::weak_ptr<Feed> feed = feed_;
     {
       std::lock_guard lock(feed_->mutex);
       feed_->state.reset();
     }
-    robot->start([feed](const devices::RobotState& state) {
+    robot->start([feed = std::weak_ptr<Feed>(feed_)](const devices::RobotState& state) {
       if (auto f = feed.lock()) f->onState(state);
     });
     robot_ = std::move(robot);
     robotUri_ = uri.trimmed();
+  });
+}
+
+bool DeviceSession::opening(QString* error, const std::function<void()>& open) {
+  bool opened = true;
+  try {
+    open();
   } catch (const std::exception& e) {
     if (error) *error = QString::fromUtf8(e.what());
     resetContextIfIdle();
-    emit devicesChanged();
-    return false;
+    opened = false;
   }
   emit devicesChanged();
-  return true;
+  return opened;
 }
 
 void DeviceSession::disconnectTracker() {

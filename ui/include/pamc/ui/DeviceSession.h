@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -88,6 +89,8 @@ class DeviceSession : public QObject {
   struct Feed;  // what the device threads write, under its own lock
   void poll();
   void resetContextIfIdle();
+  // Runs open (which throws on failure), reports the failure in *error, and announces the change.
+  bool opening(QString* error, const std::function<void()>& open);
 
   std::unique_ptr<devices::DeviceContext> context_;
   std::shared_ptr<Feed> feed_;
