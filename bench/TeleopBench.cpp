@@ -1,5 +1,7 @@
 // One safety-governor cycle including its IK solve, on a smooth operator trajectory at 300 Hz:
-// the time per cycle, with median and p99 over the run reported as counters.
+// the time per cycle, with median and p99 over the run reported as counters. Argument 1 adds the
+// gripper input filter with the teleoperation loop's settings (0.2 s fit, 8 Hz follower), as
+// TeleopLoop runs it; 0 is the governor alone.
 #include "pamc/core/teleop/SafetyGovernor.h"
 
 #include <benchmark/benchmark.h>
@@ -19,6 +21,7 @@ void BM_GovernorCycle(benchmark::State& state) {
   const Pose X_WB = makePose(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {1500, -900, 1200});
   const Pose X_FT = makePose(Eigen::Matrix3d::Identity(), {0, 0, 80});
   SafetyGovernor governor(rm65b(), SafetyLimits{}, X_WB, X_FT);
+  if (state.range(0) == 1) governor.setInputFilter(GripperFilter(0.2, 8.0));
   JointVector q(6);
   q << 0.0, 20 * kDeg, 70 * kDeg, 0.0, 60 * kDeg, 0.0;
   RobotFeedback robot;
@@ -45,6 +48,6 @@ void BM_GovernorCycle(benchmark::State& state) {
   state.counters["median_us"] = times_us[times_us.size() / 2];
   state.counters["p99_us"] = times_us[times_us.size() * 99 / 100];
 }
-BENCHMARK(BM_GovernorCycle)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GovernorCycle)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

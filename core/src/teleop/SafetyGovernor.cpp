@@ -241,8 +241,8 @@ GovernorOutput SafetyGovernor::step(double t_s, const Pose& X_BF_target, double 
   return stream(t_s, q_new, v, notice);
 }
 
-std::optional<std::string> SafetyGovernor::driftFault(double t_s, const Pose& X_WM, const RobotFeedback& robot) {
-  const Pose X_WM_predicted = mapping_.X_WB() * chain_.forward(robot.joints) * *X_FM_;
+std::optional<std::string> SafetyGovernor::driftFault(double t_s, const Pose& X_WM, const JointVector& joints) {
+  const Pose X_WM_predicted = mapping_.X_WB() * chain_.forward(joints) * *X_FM_;
   const Eigen::Vector3d dp = X_WM.translation() - X_WM_predicted.translation();
   const Eigen::Vector3d dr = logSO3(X_WM_predicted.linear().transpose() * X_WM.linear());
   const double dt = t_s - drift_t_s_;
@@ -262,7 +262,8 @@ std::optional<std::string> SafetyGovernor::driftFault(double t_s, const Pose& X_
 }
 
 GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInput>& gripper,
-                                     const RobotFeedback& robot, const std::optional<Pose>& X_WM) {
+                                     const RobotFeedback& robot, const std::optional<Pose>& X_WM,
+                                     const std::optional<JointVector>& joints_at_frame) {
   if (estop_latched_) return halt("emergency stop", false);
   const bool active = state_ == TeleopState::Engaged || state_ == TeleopState::Aligning || engage_pending_;
   if (state_ == TeleopState::Armed || active) {
@@ -291,6 +292,7 @@ GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInpu
       }
     }
     accepted_ = gripper;
+    X_WC_filtered_ = filter_.update(std::isnan(gripper->sample_t_s) ? gripper->t_s : gripper->sample_t_s, gripper->X_WC);
   }
   if (!accepted_ || t_s - accepted_->t_s > max_age) {
     const std::string reason =
@@ -305,10 +307,12 @@ GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInpu
     }
     return halt(reason, false);
   }
-  const Pose& X_WC = accepted_->X_WC;
+  const Pose& X_WC = X_WC_filtered_;
 
+  const bool aligned_joints = joints_at_frame && joints_at_frame->size() == chain_.dof() && joints_at_frame->allFinite();
   if (X_FM_ && X_WM)
-    if (const auto drift = driftFault(t_s, *X_WM, robot)) return halt(*drift, true);
+    if (const auto drift = driftFault(t_s, *X_WM, aligned_joints ? *joints_at_frame : robot.joints))
+      return halt(*drift, true);
 
   if (engage_pending_) {
     q_cmd_ = robot.joints;

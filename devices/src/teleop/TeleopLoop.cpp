@@ -27,9 +27,19 @@ TeleopLoop::TeleopLoop(std::shared_ptr<Tracker> tracker, std::shared_ptr<Robot> 
       idle_period_s_(config.safety.max_data_age_ms * 1e-3 / 10.0),
       governor_(chainFor(config), config.safety, X_WB, config.X_FT) {
   if (config_.drift_body) governor_.setDriftWatch(config_.X_F_drift.value_or(config_.X_FTc));
+  governor_.setInputFilter(core::GripperFilter(kGripperFilterWindowS, kGripperFilterFollowHz));
+  latencies_.reserve(1 << 16);
 }
 
 TeleopLoop::~TeleopLoop() { stop(); }
+
+double TeleopLoop::ClockOffset::map(double device_t_s, double arrival_s) {
+  const double delay = arrival_s - device_t_s;
+  if (offset_s) *offset_s += 1e-3 * std::max(0.0, arrival_s - updated_s);
+  if (!offset_s || delay < *offset_s) offset_s = delay;
+  updated_s = arrival_s;
+  return device_t_s + *offset_s;
+}
 
 void TeleopLoop::start() {
   {
@@ -37,14 +47,25 @@ void TeleopLoop::start() {
     if (running_) return;
     running_ = true;
   }
-  robot_->start([](const RobotState&) {});
+  robot_->start([this](const RobotState& state) {
+    const double arrival = clock_->now();
+    if (state.joints_rad.empty()) return;
+    const core::JointVector q =
+        Eigen::Map<const core::JointVector>(state.joints_rad.data(), static_cast<Eigen::Index>(state.joints_rad.size()));
+    if (!q.allFinite()) return;
+    std::lock_guard lock(states_mutex_);
+    robot_states_.add(robot_clock_.map(state.t_s, arrival), q);
+  });
   tracker_->start([this](const TrackerFrame& frame) {
-    std::lock_guard lock(mutex_);
-    if (frames_.size() >= kQueueCapacity) {
-      ++status_.dropped_frames;
-      frames_.pop_front();
+    const double arrival = clock_->now();
+    {
+      std::lock_guard lock(mutex_);
+      if (frames_.size() >= kQueueCapacity) {
+        ++status_.dropped_frames;
+        frames_.pop_front();
+      }
+      frames_.emplace_back(frame, arrival);
     }
-    frames_.emplace_back(frame, clock_->now());
     wake_.notify_one();
   });
   thread_ = std::thread([this] { run(); });
@@ -55,16 +76,18 @@ void TeleopLoop::stop() {
     std::lock_guard lock(mutex_);
     if (!running_) return;
     running_ = false;
-    wake_.notify_one();
   }
+  wake_.notify_one();
   tracker_->stop();
   if (thread_.joinable()) thread_.join();
   robot_->stop();
 }
 
 void TeleopLoop::post(std::function<void(core::SafetyGovernor&)> action) {
-  std::lock_guard lock(mutex_);
-  actions_.push_back(std::move(action));
+  {
+    std::lock_guard lock(mutex_);
+    actions_.push_back(std::move(action));
+  }
   wake_.notify_one();
 }
 
@@ -102,9 +125,12 @@ std::vector<HaltEvent> TeleopLoop::takeHalts() {
   return std::exchange(halts_, {});
 }
 
-std::vector<double> TeleopLoop::takeLatencies() {
+std::vector<LatencySample> TeleopLoop::takeLatencies() {
+  std::vector<LatencySample> taken;
+  taken.reserve(1 << 16);
   std::lock_guard lock(mutex_);
-  return std::exchange(latencies_, {});
+  taken.swap(latencies_);
+  return taken;
 }
 
 void TeleopLoop::run() {
@@ -125,21 +151,36 @@ void TeleopLoop::run() {
 }
 
 void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& frame) {
-  std::deque<std::function<void(core::SafetyGovernor&)>> actions;
+  const double start = clock_->now();
   {
     std::lock_guard lock(mutex_);
-    actions.swap(actions_);
+    actions_now_.swap(actions_);
   }
-  for (auto& action : actions) action(governor_);
+  for (auto& action : actions_now_) action(governor_);
+  actions_now_.clear();
 
-  std::optional<core::Pose> X_WM;
   const double arrival_s = frame ? frame->second : 0.0;
+  bool relatched = false;
   if (frame) {
     // The gripper and the reference from the same frame only; a frame without both leaves the
-    // last sighting to age.
-    if (const auto X_WC = bodyInReference(frame->first, config_.gripper_body, config_.reference_body))
-      gripper_ = core::GripperInput{*X_WC, arrival_s};
-    if (config_.drift_body) X_WM = bodyInReference(frame->first, *config_.drift_body, config_.reference_body);
+    // last sighting to age. The reference's pose is the filtered one.
+    const TrackerFrame& f = frame->first;
+    const auto seen = [&f](const std::string& name) -> const BodyObservation* {
+      const auto it = f.bodies.find(name);
+      return it != f.bodies.end() && it->second ? &*it->second : nullptr;
+    };
+    if (const BodyObservation* W = seen(config_.reference_body)) {
+      const core::ReferenceFilter::Result reference = reference_filter_.update(f.t_s, W->X_KBody);
+      relatched = reference.moved;
+      const core::Pose X_WK = reference.X_KW.inverse();
+      if (const BodyObservation* C = seen(config_.gripper_body))
+        gripper_ = core::GripperInput{X_WK * C->X_KBody, arrival_s, f.t_s};
+      if (config_.drift_body) {
+        if (const BodyObservation* M = seen(*config_.drift_body)) {
+          pending_bodies_.emplace_back(tracker_clock_.map(f.t_s, arrival_s), X_WK * M->X_KBody);
+        }
+      }
+    }
   }
 
   core::RobotFeedback feedback;
@@ -158,7 +199,26 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   if (!streaming_before) last_ack_s_ = now;
   feedback.last_ack_t_s = last_ack_s_;
 
-  const core::GovernorOutput out = governor_.cycle(now, gripper_, feedback, X_WM);
+  // The newest tracked robot body for which the robot's joints at its acquisition are known
+  // (a robot state after it has arrived); older ones are superseded, and bodies waiting for a
+  // state longer than the data-age limit are given up.
+  std::optional<core::Pose> X_WM;
+  std::optional<core::JointVector> joints_at_frame;
+  {
+    std::lock_guard lock(states_mutex_);
+    for (auto it = pending_bodies_.rbegin(); it != pending_bodies_.rend(); ++it) {
+      if (auto q = robot_states_.at(it->first)) {
+        X_WM = it->second;
+        joints_at_frame = std::move(q);
+        pending_bodies_.erase(pending_bodies_.begin(), it.base());
+        break;
+      }
+    }
+  }
+  while (!pending_bodies_.empty() && now - pending_bodies_.front().first > config_.safety.max_data_age_ms * 1e-3)
+    pending_bodies_.pop_front();
+
+  const core::GovernorOutput out = governor_.cycle(now, gripper_, feedback, X_WM, joints_at_frame);
   if (out.send_stop) robot_->stopMotion(StopKind::Immediate);
   bool streamed = false;
   if (out.joints && now - last_stream_s_ >= stream_period_s_ * 0.999) {
@@ -173,17 +233,20 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   if (out.halted_this_cycle) halts_.push_back({now, out.halt_reason});
   if (frame) {
     ++status_.frames;
-    status_.last_latency_ms = (done - arrival_s) * 1e3;
-    if (latencies_.size() < 1'000'000) latencies_.push_back(status_.last_latency_ms);
+    const LatencySample sample{(start - arrival_s) * 1e3, (done - start) * 1e3, streamed};
+    status_.last_latency_ms = sample.total();
+    if (latencies_.size() < 1'000'000) latencies_.push_back(sample);
   }
   cycle_times_.push_back(now);
   while (!cycle_times_.empty() && now - cycle_times_.front() > 1.0) cycle_times_.pop_front();
   status_.cycle_rate_hz = static_cast<double>(cycle_times_.size());
   ++status_.cycles;
   if (streamed) ++status_.streamed;
+  if (relatched) ++status_.reference_relatches;
+  if (X_WM) ++status_.drift_checks;
   status_.state = out.state;
   status_.halt_reason = out.halt_reason;
-  status_.notice = out.notice;
+  status_.notice = relatched ? std::string("the reference W moved: its average was re-latched") : out.notice;
   if (out.joints) {
     status_.usage = out.usage;
     status_.last_command = out.joints;

@@ -7,7 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <numbers>
 #include <thread>
 
 using namespace pamc;
@@ -57,6 +61,78 @@ constexpr bool kRealTime = true;
 #endif
 
 void runFor(double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
+
+// A robot whose states reach the software in bursts, each held back up to hold_s (a starved
+// driver thread or a congested link): every state keeps its measurement time, but the newest
+// state the loop has is often hold_s behind the arm.
+class BurstyRobot final : public Robot {
+ public:
+  BurstyRobot(std::shared_ptr<Robot> inner, double hold_s) : inner_(std::move(inner)), hold_s_(hold_s) {}
+  std::string describe() const override { return "bursty " + inner_->describe(); }
+  void start(StateHandler handler) override {
+    inner_->start([this, handler = std::move(handler)](const RobotState& state) {
+      std::vector<RobotState> release;
+      {
+        std::lock_guard lock(mutex_);
+        held_.push_back(state);
+        const double now = clock_.now();
+        if (now - last_release_ < hold_s_) return;
+        last_release_ = now;
+        release.swap(held_);
+        latest_ = release.back();
+      }
+      for (const RobotState& s : release) handler(s);
+    });
+  }
+  void stop() override { inner_->stop(); }
+  DeviceStatus status() const override { return inner_->status(); }
+  std::optional<RobotState> latestState() const override {
+    std::lock_guard lock(mutex_);
+    return latest_;
+  }
+  bool moveJoints(const std::vector<double>& q, double f) override { return inner_->moveJoints(q, f); }
+  bool streamJoints(const std::vector<double>& q) override { return inner_->streamJoints(q); }
+  bool stopMotion(StopKind kind) override { return inner_->stopMotion(kind); }
+  bool clearError() override { return inner_->clearError(); }
+
+ private:
+  std::shared_ptr<Robot> inner_;
+  const double hold_s_;
+  const SteadyClock clock_;
+  mutable std::mutex mutex_;
+  std::vector<RobotState> held_;
+  std::optional<RobotState> latest_;
+  double last_release_ = 0.0;
+};
+
+// A tracker that, once told, reports one body displaced in the camera frame: to the drift
+// watchdog this is what a robot base moved after calibration looks like.
+class DisplacingTracker final : public Tracker {
+ public:
+  DisplacingTracker(std::shared_ptr<Tracker> inner, std::string body) : inner_(std::move(inner)), body_(std::move(body)) {}
+  std::string describe() const override { return inner_->describe(); }
+  void start(FrameHandler handler) override {
+    inner_->start([this, handler = std::move(handler)](const TrackerFrame& frame) {
+      if (!displaced_) return handler(frame);
+      TrackerFrame moved = frame;
+      auto it = moved.bodies.find(body_);
+      if (it != moved.bodies.end() && it->second) it->second->X_KBody = it->second->X_KBody * *displacement_;
+      handler(moved);
+    });
+  }
+  void stop() override { inner_->stop(); }
+  DeviceStatus status() const override { return inner_->status(); }
+  void displace(const core::Pose& by) {
+    displacement_ = by;
+    displaced_ = true;
+  }
+
+ private:
+  std::shared_ptr<Tracker> inner_;
+  std::string body_;
+  std::optional<core::Pose> displacement_;
+  std::atomic<bool> displaced_{false};
+};
 
 }  // namespace
 
@@ -129,4 +205,46 @@ TEST(TeleopLoop, AnOccludedGripperHaltsAndTheReasonIsPublished) {
   EXPECT_NE(blind_loop.status().state, core::TeleopState::Engaged);
   EXPECT_NE(blind_loop.status().notice.find("cannot engage"), std::string::npos) << blind_loop.status().notice;
   blind_loop.stop();
+}
+
+// The drift watchdog pairs each tracked robot body with the robot's joints at that frame's
+// acquisition time: robot states held back up to 60 ms while the camera moves at its 250 mm/s
+// and 45 deg/s caps (a disagreement of up to 15 mm and 2.7 deg against the newest state, beyond
+// the default 2 mm + 20 ms of motion and 1 deg) do not halt; a robot body displaced by 10 mm and
+// 2 deg still does, within 0.4 s (the 0.2 s average of the watchdog, plus up to 60 ms waiting for
+// the robot state after the frame).
+TEST(TeleopLoop, DriftWatchIgnoresLaggingRobotStatesButCatchesAMovedBase) {
+  Rig rig = makeRig(GripperMotion::FastSweep);
+  rig.config.safety.drift_position_mm = core::SafetyLimits{}.drift_position_mm;
+  rig.config.safety.drift_rotation_deg = core::SafetyLimits{}.drift_rotation_deg;
+  auto robot = std::make_shared<BurstyRobot>(rig.runner->robot(), 0.06);
+  auto tracker = std::make_shared<DisplacingTracker>(rig.runner->tracker(), kCrbmBody);
+  TeleopLoop loop(tracker, robot, rig.config, rig.X_WB);
+  loop.start();
+  runFor(0.3);
+  loop.arm();
+  loop.engage(core::TeleopMode::Relative, 1.0);
+  runFor(3.0);
+  const TeleopStatus moving = loop.status();
+  EXPECT_EQ(moving.state, core::TeleopState::Engaged) << moving.halt_reason;
+  for (const HaltEvent& halt : loop.takeHalts()) ADD_FAILURE() << "halt at " << halt.t_s << ": " << halt.reason;
+  EXPECT_GT(moving.drift_checks, kRealTime ? 40u : 10u);   // judging all along (a state burst each 60 ms)
+  EXPECT_GT(moving.usage.linear_speed, 0.5);                // at a good fraction of the speed cap
+
+  const double kDeg = std::numbers::pi / 180.0;
+  const double displaced_at = SteadyClock().now();
+  tracker->displace(core::makePose(core::expSO3({0.0, 2.0 * kDeg, 0.0}), {10.0, 0.0, 0.0}));
+  std::optional<HaltEvent> drift;
+  while (!drift && SteadyClock().now() - displaced_at < 3.0) {
+    runFor(0.005);
+    for (const HaltEvent& halt : loop.takeHalts())
+      if (!drift) drift = halt;
+  }
+  ASSERT_TRUE(drift.has_value()) << "a moved base was not caught";
+  EXPECT_NE(drift->reason.find("calibration drift"), std::string::npos) << drift->reason;
+  if (kRealTime) {
+    EXPECT_LT(drift->t_s - displaced_at, 0.4);
+  }
+  std::printf("drift halt %.0f ms after the displacement: %s\n", (drift->t_s - displaced_at) * 1e3, drift->reason.c_str());
+  loop.stop();
 }

@@ -6,6 +6,7 @@
 #include "pamc/core/Deviation.h"
 #include "pamc/core/teleop/SafetyGovernor.h"
 #include "pamc/devices/sim/SimulatedStudio.h"
+#include "pamc/devices/teleop/TeleopLoop.h"
 
 #include "StreamAudit.h"
 
@@ -109,6 +110,9 @@ Outcome runScenario(Kind kind, std::uint64_t seed) {
   const core::SafetyLimits limits;
   core::SafetyGovernor governor(studio.robotModel(), limits, X_WB_calibrated, truth.X_FT);
   governor.setDriftWatch(truth.X_FTc);
+  // The input conditioning of TeleopLoop: the reference averaged, the gripper filtered.
+  governor.setInputFilter(core::GripperFilter(TeleopLoop::kGripperFilterWindowS, TeleopLoop::kGripperFilterFollowHz));
+  core::ReferenceFilter reference;
   StreamAudit audit(governor.chain(), limits, truth.X_FT);
 
   const auto joints = [&] {
@@ -139,11 +143,14 @@ Outcome runScenario(Kind kind, std::uint64_t seed) {
     const bool dropped = kind == Kind::Dropout && ts > fault_t && ts < fault_t + 0.2;
     for (const TrackerFrame& frame : studio.takeFrames()) {
       if (dropped) continue;
-      if (const auto X_WC = bodyInReference(frame, kGripperBody, kReferenceBody)) {
-        gripper = core::GripperInput{*X_WC, t};
+      const auto& W = frame.bodies.at(kReferenceBody);
+      if (!W) continue;
+      const core::Pose X_WK = reference.update(frame.t_s, W->X_KBody).X_KW.inverse();
+      if (const auto& C = frame.bodies.at(kGripperBody)) {
+        gripper = core::GripperInput{X_WK * C->X_KBody, t, frame.t_s};
         last_frame_t = t;
       }
-      X_WM = bodyInReference(frame, kCrbmBody, kReferenceBody);
+      if (const auto& M = frame.bodies.at(kCrbmBody)) X_WM = X_WK * M->X_KBody;
     }
     core::RobotFeedback robot;
     const RobotState state = studio.robotState();

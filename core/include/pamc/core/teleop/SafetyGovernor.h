@@ -12,9 +12,11 @@
 // Pure and deterministic: no clock and no threads of its own; the loop passes time in.
 
 #include "pamc/core/kinematics/InverseKinematics.h"
+#include "pamc/core/teleop/PoseFilters.h"
 #include "pamc/core/teleop/SafetyLimits.h"
 #include "pamc/core/teleop/TeleopMapping.h"
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,7 +28,10 @@ std::string_view teleopStateName(TeleopState state);
 
 struct GripperInput {
   Pose X_WC;          // the gripper frame in the reference W, from one tracker frame
-  double t_s = 0.0;   // that frame's time
+  double t_s = 0.0;   // that frame's time (arrival, on the governor's clock: judged for staleness)
+  // Its acquisition time on the tracker's clock, for the input filter (only differences are
+  // used); NaN: t_s.
+  double sample_t_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct RobotFeedback {
@@ -63,6 +68,10 @@ class SafetyGovernor {
 
   // The robot body tracked for the drift watchdog, with its mount on the flange.
   void setDriftWatch(const Pose& X_FM) { X_FM_ = X_FM; }
+  // The gripper input filter (GripperFilter) over window_s seconds of accepted frames, following
+  // at follow_hz; window 0 (the default) passes every frame as it is. Glitch and staleness
+  // checks always see the raw frames.
+  void setInputFilter(const GripperFilter& filter) { filter_ = filter; }
 
   // Operator actions. arm() needs robot joints to start from; engage() is the dead-man
   // pressed, release() the dead-man let go.
@@ -74,15 +83,19 @@ class SafetyGovernor {
   // Emergency stop: from any state, the next cycle (and this call's return) sends the stop.
   GovernorOutput emergencyStop(double t_s);
 
-  // One cycle at time t_s. gripper: the newest gripper pose (nullopt when never seen); body:
-  // the tracked robot body X_WM from the same frame, when the drift watch is on and it is seen.
+  // One cycle at time t_s. gripper: the newest gripper pose (nullopt when never seen); X_WM: a
+  // tracked robot body, when the drift watch is on and it is seen; joints_at_frame: the robot's
+  // joints at the instant that body was acquired (JointHistory), else robot.joints are used.
   GovernorOutput cycle(double t_s, const std::optional<GripperInput>& gripper, const RobotFeedback& robot,
-                       const std::optional<Pose>& X_WM = std::nullopt);
+                       const std::optional<Pose>& X_WM = std::nullopt,
+                       const std::optional<JointVector>& joints_at_frame = std::nullopt);
 
   TeleopState state() const { return state_; }
   const std::string& haltReason() const { return halt_reason_; }
   const SafetyLimits& limits() const { return limits_; }
   const SerialChain& chain() const { return chain_; }
+  // The mapping (its engagement offset X_TC), for tests that compare against the true hand.
+  const TeleopMapping& mapping() const { return mapping_; }
   // The last joint target streamed (the seed of the next IK).
   const std::optional<JointVector>& lastCommand() const { return q_cmd_; }
 
@@ -96,7 +109,7 @@ class SafetyGovernor {
   std::optional<std::string> robotFault(double t_s, const RobotFeedback& robot) const;
   Pose clampToWorkspace(const Pose& X_BF, std::string& notice) const;
   GovernorOutput step(double t_s, const Pose& X_BF_target, double speed_fraction);
-  std::optional<std::string> driftFault(double t_s, const Pose& X_WM, const RobotFeedback& robot);
+  std::optional<std::string> driftFault(double t_s, const Pose& X_WM, const JointVector& joints);
 
   SerialChain chain_;
   SafetyLimits limits_;
@@ -114,7 +127,9 @@ class SafetyGovernor {
   JointVector v_cmd_;                 // joint velocity of the last command (rad/s)
   double t_cmd_ = 0.0;                // time of the last command
   double t_engaged_ = 0.0;            // when the current engagement started streaming
-  std::optional<GripperInput> accepted_;  // last accepted gripper frame
+  std::optional<GripperInput> accepted_;  // last accepted gripper frame (raw)
+  GripperFilter filter_{0.0};
+  Pose X_WC_filtered_ = Pose::Identity();  // the filter's output for accepted_
   // Drift watchdog: the averaged disagreement (position mm, rotation vector rad) and its time.
   std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> drift_;
   double drift_t_s_ = 0.0;

@@ -16,8 +16,21 @@
 // robot's immediate stop from the caller's thread at once. The tracker handler only queues a
 // copy of the frame; the loop runs one cycle per frame, in order, so a burst of late frames is
 // caught up rather than skipped (a frame that finds the queue full counts as dropped).
+//
+// Inputs are conditioned before the governor: the reference W, which is static, is averaged
+// (core::ReferenceFilter, re-latched when it really moves) instead of passing its per-frame noise
+// into every gripper pose, and the gripper pose goes through core::GripperFilter
+// (kGripperFilterWindowS, kGripperFilterFollowHz). The drift watchdog compares each tracked robot body with the robot's
+// joints at that frame's acquisition time (core::JointHistory of the robot's states), waiting for
+// the next robot state when needed. Both devices' timestamps are mapped onto the loop's clock by
+// the smallest arrival delay seen (let grow by 1 ms/s to follow clock drift): a state or frame
+// that arrives late under load is still placed at its measurement time; what stays unknown is
+// each device's constant delay below that minimum (about the tracker's latency, 4 ms in the
+// simulated studio), which the watchdog's drift_timing_ms allowance covers.
 
 #include "pamc/core/StudioConfig.h"
+#include "pamc/core/teleop/JointHistory.h"
+#include "pamc/core/teleop/PoseFilters.h"
 #include "pamc/core/teleop/SafetyGovernor.h"
 #include "pamc/devices/Clock.h"
 #include "pamc/devices/Robot.h"
@@ -48,6 +61,17 @@ struct TeleopStatus {
   std::uint64_t dropped_frames = 0;               // lost because the queue was full
   std::uint64_t streamed = 0;                     // targets sent to the robot
   double last_latency_ms = 0.0;                   // frame arrival to target computed
+  std::uint64_t reference_relatches = 0;          // the reference W seen to move (re-latched)
+  std::uint64_t drift_checks = 0;                 // tracked robot bodies judged by the watchdog
+};
+
+// One tracker frame's way through the loop (ms): arrival to the loop thread taking it, and from
+// there to its target computed (and, when streamed is set, sent to the robot).
+struct LatencySample {
+  double wait_ms = 0.0;
+  double compute_ms = 0.0;
+  bool streamed = false;
+  double total() const { return wait_ms + compute_ms; }
 };
 
 struct HaltEvent {
@@ -57,6 +81,12 @@ struct HaltEvent {
 
 class TeleopLoop {
  public:
+  // The gripper input filter (core::GripperFilter): fit window and follower frequency.
+  static constexpr double kGripperFilterWindowS = 0.2;
+  // Chosen on the simulated studio's smooth figure of eight (TeleopTrackingTest): shorter windows
+  // or faster followers let tracker jitter reach the joint-acceleration cap, slower ones lag.
+  static constexpr double kGripperFilterFollowHz = 8.0;
+
   TeleopLoop(std::shared_ptr<Tracker> tracker, std::shared_ptr<Robot> robot, const core::StudioConfig& config,
              const core::Pose& X_WB, double robot_stream_rate_hz = 50.0,
              std::shared_ptr<const Clock> clock = std::make_shared<SteadyClock>());
@@ -76,8 +106,8 @@ class TeleopLoop {
 
   TeleopStatus status() const;
   std::vector<HaltEvent> takeHalts();
-  // Every frame-arrival-to-target latency (ms) measured since the last call, for benchmarks.
-  std::vector<double> takeLatencies();
+  // Every frame's latency measured since the last call (at most a million kept), for benchmarks.
+  std::vector<LatencySample> takeLatencies();
 
  private:
   void run();
@@ -92,19 +122,33 @@ class TeleopLoop {
   const double idle_period_s_;  // the loop's own tick when no frame arrives
   core::SafetyGovernor governor_;  // touched by the loop thread only
 
+  // Maps a device timestamp onto the loop's clock: the smallest arrival delay seen.
+  struct ClockOffset {
+    std::optional<double> offset_s;
+    double updated_s = 0.0;
+    double map(double device_t_s, double arrival_s);
+  };
+  mutable std::mutex states_mutex_;  // guards the two below (filled on the robot's thread)
+  core::JointHistory robot_states_;  // measurement times on the loop's clock
+  ClockOffset robot_clock_;
+
   mutable std::mutex mutex_;       // guards everything below
   std::condition_variable wake_;
   static constexpr std::size_t kQueueCapacity = 64;
   std::deque<std::pair<TrackerFrame, double>> frames_;  // frame, arrival time
-  std::deque<std::function<void(core::SafetyGovernor&)>> actions_;
+  std::vector<std::function<void(core::SafetyGovernor&)>> actions_;
   TeleopStatus status_;
   std::vector<HaltEvent> halts_;
-  std::vector<double> latencies_;
+  std::vector<LatencySample> latencies_;
   std::deque<double> cycle_times_;
   bool running_ = false;
   std::thread thread_;
 
   // Loop-thread state.
+  std::vector<std::function<void(core::SafetyGovernor&)>> actions_now_;
+  core::ReferenceFilter reference_filter_;
+  ClockOffset tracker_clock_;
+  std::deque<std::pair<double, core::Pose>> pending_bodies_;  // acquisition (loop clock), X_WM
   std::optional<core::GripperInput> gripper_;
   double last_stream_s_ = -1e9;
   double last_ack_s_ = 0.0;
