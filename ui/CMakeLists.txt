@@ -27,12 +27,16 @@ add_library(pamc_ui
   include/pamc/ui/CalibrationStore.h
   include/pamc/ui/DevicePanel.h
   include/pamc/ui/DeviceSession.h
+  include/pamc/ui/DeviationChart.h
+  include/pamc/ui/MultiPosePanel.h
   include/pamc/ui/Studio.h
   include/pamc/ui/TeleopPanel.h
   src/CalibrationPanel.cpp
   src/CalibrationStore.cpp
   src/DevicePanel.cpp
   src/DeviceSession.cpp
+  src/DeviationChart.cpp
+  src/MultiPosePanel.cpp
   src/Studio.cpp
   src/TeleopPanel.cpp
   include/pamc/ui/DemoScene.h
@@ -68,7 +72,7 @@ target_include_directories(pamc_ui PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pamc_ui
   PUBLIC pamc::core pamc::devices Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
-  PRIVATE ${VTK_LIBRARIES} pamc_warnings)
+  PRIVATE ${VTK_LIBRARIES} Qt6::Charts pamc_warnings)
 # Registers the OpenGL object factories (mapper, renderer, text): without it VTK has no
 # concrete classes at run time.
 vtk_module_autoinit(TARGETS pamc_ui MODULES ${VTK_LIBRARIES})

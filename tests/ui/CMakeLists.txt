@@ -8,6 +8,7 @@ pamc_add_test(pamc-ui-tests ui
     OffscreenTestMain.cpp
     DemoSceneTest.cpp
     MainWindowTest.cpp
+    MultiPoseFlowTest.cpp
     SceneModelTest.cpp
     SceneViewFallbackTest.cpp
     StudioCommandLineTest.cpp

@@ -23,6 +23,7 @@ void SceneModel::setFrame(const std::string& name, const core::Pose& X_WFrame) {
     emit changed(ScenePart::Robot);
     emit changed(ScenePart::Workspace);
     emit changed(ScenePart::Ghost);
+    emit changed(ScenePart::PlannedPoses);
   }
 }
 
@@ -33,6 +34,7 @@ void SceneModel::removeFrame(const std::string& name) {
     emit changed(ScenePart::Robot);
     emit changed(ScenePart::Workspace);
     emit changed(ScenePart::Ghost);
+    emit changed(ScenePart::PlannedPoses);
   }
 }
 
@@ -100,6 +102,13 @@ void SceneModel::setGhostFlange(std::optional<core::Pose> X_BF_cmd) {
   emit changed(ScenePart::Ghost);
 }
 
+void SceneModel::setPlannedPoses(std::vector<core::Pose> X_BF, int current) {
+  for (std::size_t i = 0; i < X_BF.size(); ++i) requireFinite(X_BF[i], "planned pose " + std::to_string(i + 1));
+  planned_ = std::move(X_BF);
+  plannedCurrent_ = current >= 0 && current < static_cast<int>(planned_.size()) ? current : -1;
+  emit changed(ScenePart::PlannedPoses);
+}
+
 core::Pose SceneModel::X_WB() const {
   return frame(kBaseFrame).value_or(core::Pose::Identity());
 }
@@ -122,6 +131,7 @@ std::vector<Eigen::Vector3d> SceneModel::pointsInWorld(bool includeWorkspace) co
     }
   }
   if (ghost_) points.push_back(X_WB * ghost_->translation());
+  for (const auto& X_BF : planned_) points.push_back(X_WB * X_BF.translation());
   return points;
 }
 

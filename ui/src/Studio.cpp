@@ -8,7 +8,9 @@
 #include "pamc/ui/DemoScene.h"
 #include "pamc/ui/DevicePanel.h"
 #include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/DeviationChart.h"
 #include "pamc/ui/MainWindow.h"
+#include "pamc/ui/MultiPosePanel.h"
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/SceneView.h"
 #include "pamc/ui/TeleopPanel.h"
@@ -57,9 +59,23 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   devicePanel_ = new DevicePanel(session_, window_);
   calibrationPanel_ = new CalibrationPanel(session_, store_, config, window_);
   teleopPanel_ = new TeleopPanel(session_, store_, config, window_);
+  multiPosePanel_ = new MultiPosePanel(session_, store_, window_->sceneModel(), config, window_);
+  deviationChart_ = new DeviationChart(session_, store_, config, window_);
   window_->addPanel(devicePanel_, Qt::LeftDockWidgetArea);
+  // The calibration area: one tab per method family.
+  calibrationPanel_->setWindowTitle(tr("PAMC"));
   window_->addPanel(calibrationPanel_, Qt::RightDockWidgetArea);
+  window_->addPanel(multiPosePanel_, Qt::RightDockWidgetArea);
+  window_->tabifyDockWidget(calibrationPanel_, multiPosePanel_);
+  calibrationPanel_->raise();
   window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea);
+  window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea);
+  window_->splitDockWidget(teleopPanel_, deviationChart_, Qt::Horizontal);
+  // The multi-pose drive and teleoperation never command the robot together; any stop ends both.
+  multiPosePanel_->setRobotBusyCheck([this] {
+    return teleopPanel_->loopRunning() ? tr("teleoperation is armed; disarm it first") : QString();
+  });
+  connect(teleopPanel_, &TeleopPanel::emergencyStopped, multiPosePanel_, &MultiPosePanel::stop);
 
   auto* safety = new QToolBar(tr("Safety"), window_);
   safety->setObjectName(QStringLiteral("SafetyToolBar"));
@@ -111,8 +127,9 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
 
 Studio::~Studio() {
   window_->removeEventFilter(this);
-  // Teleoperation ends before the devices it drives are closed.
+  // Teleoperation and a multi-pose drive end before the devices they drive are closed.
   teleopPanel_->disarm();
+  multiPosePanel_->stop();
 }
 
 void Studio::start() {

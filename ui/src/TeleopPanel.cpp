@@ -227,6 +227,7 @@ void TeleopPanel::confirmAlignment() {
 
 void TeleopPanel::emergencyStop() {
   engaged_ = false;
+  emit emergencyStopped();
   if (loop_) {
     loop_->emergencyStop();  // sends the robot's immediate stop from this thread at once
   } else if (auto robot = session_->sharedRobot()) {

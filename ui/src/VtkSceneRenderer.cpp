@@ -137,7 +137,7 @@ struct VtkSceneRenderer::Impl {
   Ptr<vtkRenderer> renderer = Ptr<vtkRenderer>::New();
   SceneStyle style = SceneStyle::studioDefaults();
   std::set<ScenePart> dirty{ScenePart::Frames, ScenePart::Robot, ScenePart::Bodies,
-                            ScenePart::Workspace, ScenePart::Ghost};
+                            ScenePart::Workspace, ScenePart::Ghost, ScenePart::PlannedPoses};
   bool styleDirty = true;
 
   std::map<std::string, FrameActors> frames;
@@ -145,6 +145,7 @@ struct VtkSceneRenderer::Impl {
   Ptr<vtkActor> robotLinks, robotJoints;
   Ptr<vtkActor> workspace;
   Ptr<vtkActor> ghostAxes, ghostMarker;
+  std::vector<Ptr<vtkActor>> planned;
 
   std::optional<CameraPreset> pendingPreset = CameraPreset::Front;
   std::optional<std::string> followed;
@@ -158,6 +159,7 @@ struct VtkSceneRenderer::Impl {
   void syncBodies(const SceneModel& model);
   void syncWorkspace(const SceneModel& model);
   void syncGhost(const SceneModel& model);
+  void syncPlanned(const SceneModel& model);
   void applyPreset(CameraPreset preset, const SceneModel& model);
   void followStep(const SceneModel& model);
 };
@@ -177,7 +179,7 @@ void VtkSceneRenderer::setStyle(const SceneStyle& style) {
   d->style = style;
   d->styleDirty = true;
   d->dirty = {ScenePart::Frames, ScenePart::Robot, ScenePart::Bodies, ScenePart::Workspace,
-              ScenePart::Ghost};
+              ScenePart::Ghost, ScenePart::PlannedPoses};
 }
 
 void VtkSceneRenderer::requestCameraPreset(CameraPreset preset) { d->pendingPreset = preset; }
@@ -199,6 +201,7 @@ void VtkSceneRenderer::sync(const SceneModel& model) {
   if (dirty.count(ScenePart::Bodies)) d->syncBodies(model);
   if (dirty.count(ScenePart::Workspace)) d->syncWorkspace(model);
   if (dirty.count(ScenePart::Ghost)) d->syncGhost(model);
+  if (dirty.count(ScenePart::PlannedPoses)) d->syncPlanned(model);
 
   // The first preset waits until there is something to frame.
   if (d->pendingPreset && !model.pointsInWorld(false).empty()) {
@@ -377,6 +380,30 @@ void VtkSceneRenderer::Impl::syncGhost(const SceneModel& model) {
   ghostMarker->GetProperty()->SetOpacity(style.ghostOpacity);
   ghostMarker->SetUserMatrix(X_WGhost);
   renderer->AddActor(ghostMarker);
+}
+
+// The multi-pose plan: small translucent flange axes, the current pose larger with a marker.
+void VtkSceneRenderer::Impl::syncPlanned(const SceneModel& model) {
+  for (const auto& actor : planned) remove(actor);
+  planned.clear();
+  if (!style.ghostVisible) return;
+  const auto& poses = model.plannedPoses();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const bool current = static_cast<int>(i) == model.currentPlannedPose();
+    const Ptr<vtkMatrix4x4> X_WPlanned = toVtk(model.X_WB() * poses[i]);
+    Ptr<vtkActor> axes = axesActor(style.ghostAxisLength_mm * (current ? 0.8 : 0.45));
+    axes->GetProperty()->SetOpacity(current ? 1.0 : style.ghostOpacity);
+    axes->SetUserMatrix(X_WPlanned);
+    renderer->AddActor(axes);
+    planned.push_back(axes);
+    if (current) {
+      Ptr<vtkActor> marker = spheresActor({Eigen::Vector3d::Zero()}, style.ghostAxisLength_mm * 0.15);
+      setColour(marker->GetProperty(), style.ghostColor);
+      marker->SetUserMatrix(X_WPlanned);
+      renderer->AddActor(marker);
+      planned.push_back(marker);
+    }
+  }
 }
 
 void VtkSceneRenderer::Impl::applyPreset(CameraPreset preset, const SceneModel& model) {

@@ -23,7 +23,7 @@
 
 namespace pamc::ui {
 
-enum class ScenePart { Frames, Robot, Bodies, Workspace, Ghost };
+enum class ScenePart { Frames, Robot, Bodies, Workspace, Ghost, PlannedPoses };
 
 struct TrackedBody {
   core::Pose X_WBody = core::Pose::Identity();
@@ -72,6 +72,12 @@ class SceneModel : public QObject {
   void setGhostFlange(std::optional<core::Pose> X_BF_cmd);
   const std::optional<core::Pose>& ghostFlange() const { return ghost_; }
 
+  // The flange poses X_BF planned for a multi-pose calibration, drawn as small ghost axes; the
+  // pose at index `current` (the one being driven to or captured, -1 none) is highlighted.
+  void setPlannedPoses(std::vector<core::Pose> X_BF, int current = -1);
+  const std::vector<core::Pose>& plannedPoses() const { return planned_; }
+  int currentPlannedPose() const { return plannedCurrent_; }
+
   // frame("B"), or identity while the robot base is not placed.
   core::Pose X_WB() const;
 
@@ -88,6 +94,8 @@ class SceneModel : public QObject {
   std::map<std::string, TrackedBody> bodies_;
   std::optional<WorkspaceBox> workspace_;
   std::optional<core::Pose> ghost_;
+  std::vector<core::Pose> planned_;
+  int plannedCurrent_ = -1;
 };
 
 }  // namespace pamc::ui

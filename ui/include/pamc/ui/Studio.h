@@ -33,7 +33,9 @@ class CalibrationPanel;
 class CalibrationStore;
 class DevicePanel;
 class DeviceSession;
+class DeviationChart;
 class MainWindow;
+class MultiPosePanel;
 class TeleopPanel;
 
 struct StudioStartup {
@@ -70,6 +72,8 @@ class Studio : public QObject {
   CalibrationStore* calibrations() const { return store_; }
   DevicePanel* devicePanel() const { return devicePanel_; }
   CalibrationPanel* calibrationPanel() const { return calibrationPanel_; }
+  MultiPosePanel* multiPosePanel() const { return multiPosePanel_; }
+  DeviationChart* deviationChart() const { return deviationChart_; }
   TeleopPanel* teleopPanel() const { return teleopPanel_; }
 
   // Feeds the newest device data into the scene now (the session's updated() does it).
@@ -92,6 +96,8 @@ class Studio : public QObject {
   CalibrationStore* store_;
   DevicePanel* devicePanel_;
   CalibrationPanel* calibrationPanel_;
+  MultiPosePanel* multiPosePanel_;
+  DeviationChart* deviationChart_;
   TeleopPanel* teleopPanel_;
   QTimer* statusTimer_;
   bool liveBodies_ = false;  // the demo scene's bodies were replaced by the tracker's

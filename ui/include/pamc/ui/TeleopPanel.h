@@ -61,6 +61,8 @@ class TeleopPanel : public QDockWidget {
  signals:
   // The commanded flange pose changed (nullopt: nothing commanded), for the 3D view's ghost.
   void commandChanged();
+  // The emergency stop was used (button or Esc): anything else driving the robot stops too.
+  void emergencyStopped();
 
  protected:
   bool eventFilter(QObject* watched, QEvent* event) override;

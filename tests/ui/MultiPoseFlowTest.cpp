@@ -1,0 +1,362 @@
+// The multi-pose wizard and the live deviation chart on the simulated studio, clicked through the
+// real widgets offscreen: plan, confirm (the real message box), drive, settle, capture, solve with
+// every method, checked against the simulated truth X_WB; Stop mid-drive stops the robot at once;
+// a tracker lost mid-drive ends the drive with the reason and leaves the app usable; manual
+// captures rotating about one axis only are refused with the core's words; the deviation chart
+// plots points and draws the configured thresholds.
+
+#include "pamc/core/Deviation.h"
+#include "pamc/core/handeye/Observability.h"
+#include "pamc/devices/sim/SimulatedDevices.h"
+#include "pamc/ui/CalibrationStore.h"
+#include "pamc/ui/DevicePanel.h"
+#include "pamc/ui/DeviationChart.h"
+#include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/MainWindow.h"
+#include "pamc/ui/MultiPosePanel.h"
+#include "pamc/ui/SceneModel.h"
+#include "pamc/ui/Studio.h"
+#include "pamc/ui/TeleopPanel.h"
+
+#include <QApplication>
+#include <QDir>
+#include <QElapsedTimer>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <numbers>
+
+namespace pamc::ui {
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+// The simulated studio at 4x real time with a 150 Hz tracker, so a drive takes seconds.
+const QString kFastSim = QStringLiteral("sim://?speed=4&rate=150&occlusions=0");
+
+bool waitFor(const std::function<bool()>& condition, int timeoutMs = 10000) {
+  QElapsedTimer timer;
+  timer.start();
+  while (!condition()) {
+    if (timer.elapsed() > timeoutMs) return false;
+    QTest::qWait(10);
+  }
+  return true;
+}
+
+template <typename T>
+T* child(QObject* parent, const char* name) {
+  T* found = parent->findChild<T*>(QString::fromLatin1(name));
+  EXPECT_NE(found, nullptr) << name;
+  return found;
+}
+
+// Answers the next modal question with the given button, as an operator would.
+void answerNextQuestion(QMessageBox::StandardButton button, bool* asked) {
+  auto* poll = new QTimer;
+  poll->setInterval(20);
+  QObject::connect(poll, &QTimer::timeout, [poll, button, asked] {
+    if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+      if (asked) *asked = true;
+      QTest::mouseClick(box->button(button), Qt::LeftButton);
+      poll->stop();
+      poll->deleteLater();
+    }
+  });
+  poll->start();
+}
+
+struct MultiPoseFixture : ::testing::Test {
+  QTemporaryDir history;
+  MainWindow window;
+  Studio* studio = nullptr;
+  MultiPosePanel* panel = nullptr;
+
+  void SetUp() override {
+    ASSERT_TRUE(history.isValid());
+    StudioStartup startup;
+    startup.trackerUri = kFastSim;
+    startup.robotUri = kFastSim;
+    startup.useSettings = false;
+    startup.historyFolder = history.path();
+    studio = new Studio(&window, startup);
+    studio->start();
+    window.show();
+    ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
+    ASSERT_TRUE(waitFor([&] { return studio->session()->latestFrame() && studio->session()->latestRobotState(); }));
+    panel = studio->multiPosePanel();
+    ASSERT_NE(panel, nullptr);
+    panel->raise();
+    panel->setSettleMs(300);
+    panel->setFramesPerPose(10);
+    panel->setSpeedFraction(0.6);
+  }
+
+  template <typename F>
+  auto withSim(F&& f) {
+    return studio->session()->simulatedStudio(kFastSim)->withStudio(std::forward<F>(f));
+  }
+  core::Pose trueX_WB() {
+    return withSim([](devices::SimulatedStudio& s) { return s.truth().X_WB; });
+  }
+  bool robotMoving() {
+    return withSim([](devices::SimulatedStudio& s) { return s.moving(); });
+  }
+
+  void click(const char* name) { QTest::mouseClick(child<QPushButton>(&window, name), Qt::LeftButton); }
+
+  // Clicks Drive and confirms in the real message box.
+  void driveConfirmed() {
+    bool asked = false;
+    answerNextQuestion(QMessageBox::Yes, &asked);
+    click("multiPoseDrive");
+    ASSERT_TRUE(waitFor([&] { return asked; }, 3000)) << "no confirmation was asked";
+  }
+};
+
+using MultiPoseFlow = MultiPoseFixture;
+
+TEST_F(MultiPoseFlow, PlansDrivesCapturesAndSolvesEveryMethodAgainstTheTruth) {
+  panel->setPoseCount(8);
+  click("multiPosePlan");
+  ASSERT_TRUE(panel->plan()) << panel->message().toStdString();
+  ASSERT_EQ(panel->plan()->poses.size(), 8u);
+  // The plan is in the 3D view as ghost flanges.
+  EXPECT_EQ(window.sceneModel()->plannedPoses().size(), 8u);
+  EXPECT_TRUE(child<QPushButton>(&window, "multiPoseDrive")->isEnabled());
+
+  // Not confirmed: nothing moves.
+  const auto jointsBefore = withSim([](devices::SimulatedStudio& s) { return s.trueJoints(); });
+  bool asked = false;
+  answerNextQuestion(QMessageBox::No, &asked);
+  click("multiPoseDrive");
+  ASSERT_TRUE(waitFor([&] { return asked; }, 3000));
+  QTest::qWait(300);
+  EXPECT_FALSE(panel->isBusy());
+  EXPECT_FALSE(robotMoving());
+  EXPECT_TRUE((withSim([](devices::SimulatedStudio& s) { return s.trueJoints(); }) - jointsBefore).isZero());
+  EXPECT_TRUE(panel->message().contains(QStringLiteral("not confirmed"))) << panel->message().toStdString();
+
+  bool finished = false, completed = false;
+  QObject::connect(panel, &MultiPosePanel::driveFinished, [&](bool ok) {
+    finished = true;
+    completed = ok;
+  });
+  int observabilityUpdates = 0;
+  QObject::connect(panel, &MultiPosePanel::sampleCaptured, [&](int n) {
+    if (n >= 3 && !panel->observabilityText().isEmpty()) ++observabilityUpdates;
+  });
+  driveConfirmed();
+  EXPECT_TRUE(panel->isDriving());
+  EXPECT_EQ(window.sceneModel()->currentPlannedPose(), 0);
+  ASSERT_TRUE(waitFor([&] { return finished; }, 90000)) << panel->message().toStdString();
+  ASSERT_TRUE(completed) << panel->message().toStdString();
+  ASSERT_EQ(panel->samples().samples.size(), 8u);
+  EXPECT_EQ(observabilityUpdates, 6);
+  EXPECT_TRUE(panel->observabilityText().startsWith(QStringLiteral("Observable"))) << panel->observabilityText().toStdString();
+
+  // Each sample's robot pose is the planned posture's, reported after the robot settled there.
+  const auto chain = core::robotModelByName(studio->config().robot_model);
+  for (std::size_t i = 0; i < 8; ++i) {
+    const core::Deviation d =
+        core::deviationBetween(panel->samples().samples[i].X_BF, chain->forward(panel->plan()->poses[i].q));
+    EXPECT_LT(d.position_mm, 2.0) << "sample " << i;
+    EXPECT_LT(d.rotation_rad * kDeg, 0.35) << "sample " << i;
+  }
+
+  // Solved with every multi-pose method, side by side, ml recommended and selected.
+  auto* table = child<QTableWidget>(&window, "multiPoseResults");
+  ASSERT_EQ(table->rowCount(), 7);
+  ASSERT_EQ(panel->outcomes().size(), 7u);
+  ASSERT_EQ(panel->selectedMethod(), core::Method::Ml);
+  const core::Pose truth = trueX_WB();
+  for (int row = 0; row < table->rowCount(); ++row) {
+    const auto& o = panel->outcomes()[static_cast<std::size_t>(row)];
+    const bool ml = o.method == core::Method::Ml;
+    EXPECT_EQ(table->item(row, 0)->font().bold(), ml) << row;
+    if (o.result) {
+      const core::Deviation d = core::deviationBetween(o.result->X_WB, truth);
+      std::printf("%-12s dp %.3f mm  dtheta %.4f deg  residual %.3f mm  holdout %s\n",
+                  std::string(core::methodName(o.method)).c_str(), d.position_mm, d.rotation_rad * kDeg,
+                  o.result->residual_position_rms_mm,
+                  o.result->holdout ? QString::number(o.result->holdout->position_rms_mm, 'f', 3).toUtf8().constData() : "-");
+      EXPECT_FALSE(table->item(row, 7)->text().startsWith(QStringLiteral("refused")));
+    } else {
+      std::printf("%-12s refused: %s\n", std::string(core::methodName(o.method)).c_str(), o.refusal.toUtf8().constData());
+      EXPECT_TRUE(table->item(row, 7)->text().contains(o.refusal));
+    }
+  }
+  const auto ml = panel->selectedResult();
+  ASSERT_TRUE(ml);
+  const core::Deviation error = core::deviationBetween(ml->X_WB, truth);
+  EXPECT_LT(error.position_mm, 3.0);
+  EXPECT_LT(error.rotation_rad * kDeg, 0.2);
+  ASSERT_TRUE(ml->mount_check);  // the CRBM's design mount is the cross-check
+  EXPECT_LT(ml->mount_check->position_mm, 3.0);
+  for (int row = 0; row < table->rowCount(); ++row) {
+    if (panel->outcomes()[static_cast<std::size_t>(row)].method == core::Method::Ml) {
+      EXPECT_TRUE(table->item(row, 7)->text().startsWith(QStringLiteral("recommended")));
+    }
+  }
+
+  // Save twice: two files, never overwritten; Apply makes ml active.
+  click("multiPoseSave");
+  EXPECT_EQ(studio->calibrations()->savedCount(), 1);
+  EXPECT_FALSE(child<QPushButton>(&window, "multiPoseSave")->isEnabled());
+  click("multiPoseApply");
+  ASSERT_TRUE(studio->calibrations()->active());
+  EXPECT_EQ(studio->calibrations()->active()->result.method, "ml");
+  EXPECT_FALSE(studio->calibrations()->active()->path.isEmpty());
+  EXPECT_TRUE(window.sceneModel()->frame("B")->isApprox(ml->X_WB));
+  panel->selectMethod(core::Method::TsaiLenz);
+  if (panel->selectedResult()) {
+    click("multiPoseSave");
+    EXPECT_EQ(studio->calibrations()->savedCount(), 2);
+  }
+}
+
+TEST_F(MultiPoseFlow, StopMidDriveStopsTheRobotAtOnceAndDriveResumes) {
+  panel->setPoseCount(6);
+  ASSERT_TRUE(panel->planPoses()) << panel->message().toStdString();
+  driveConfirmed();
+  // Wait until the robot is on its way to a pose (after the first capture, to keep one sample).
+  ASSERT_TRUE(waitFor([&] { return panel->samples().samples.size() == 1 && robotMoving(); }, 30000))
+      << panel->message().toStdString();
+  QTest::qWait(100);
+  ASSERT_TRUE(robotMoving());
+  click("multiPoseStop");
+  // The stop goes to the robot from the click itself, not from a later timer tick.
+  EXPECT_FALSE(robotMoving());
+  EXPECT_FALSE(panel->isBusy());
+  const auto stoppedAt = withSim([](devices::SimulatedStudio& s) { return s.trueJoints(); });
+  QTest::qWait(500);
+  EXPECT_FALSE(robotMoving());
+  EXPECT_TRUE((withSim([](devices::SimulatedStudio& s) { return s.trueJoints(); }) - stoppedAt).isZero());
+  EXPECT_TRUE(panel->message().contains(QStringLiteral("Stopped"))) << panel->message().toStdString();
+  EXPECT_EQ(panel->samples().samples.size(), 1u);
+  EXPECT_EQ(panel->nextPose(), 1);
+  EXPECT_TRUE(child<QPushButton>(&window, "multiPoseDrive")->text().contains(QStringLiteral("Resume")));
+
+  // Resume: the drive continues with pose 2 and gets the next sample.
+  driveConfirmed();
+  ASSERT_TRUE(waitFor([&] { return panel->samples().samples.size() == 2; }, 30000)) << panel->message().toStdString();
+  // The toolbar's emergency stop ends the drive as well.
+  ASSERT_TRUE(waitFor([&] { return robotMoving(); }, 10000));
+  QTest::mouseClick(studio->teleopPanel()->emergencyStopButton(), Qt::LeftButton);
+  EXPECT_FALSE(robotMoving());
+  EXPECT_FALSE(panel->isBusy());
+  QTest::qWait(300);
+  EXPECT_FALSE(robotMoving());
+}
+
+TEST_F(MultiPoseFlow, TrackerLostMidDriveEndsItWithTheReasonAndTheAppStaysUsable) {
+  panel->setPoseCount(5);
+  ASSERT_TRUE(panel->planPoses()) << panel->message().toStdString();
+  bool finished = false, completed = true;
+  QObject::connect(panel, &MultiPosePanel::driveFinished, [&](bool ok) {
+    finished = true;
+    completed = ok;
+  });
+  driveConfirmed();
+  ASSERT_TRUE(waitFor([&] { return panel->samples().samples.size() == 1; }, 30000)) << panel->message().toStdString();
+  click("trackerConnect");  // the Devices panel's Disconnect
+  ASSERT_FALSE(studio->session()->hasTracker());
+  ASSERT_TRUE(waitFor([&] { return finished; }, 3000));
+  EXPECT_FALSE(completed);
+  EXPECT_FALSE(panel->isBusy());
+  EXPECT_TRUE(panel->message().contains(QStringLiteral("disconnected"))) << panel->message().toStdString();
+  EXPECT_FALSE(robotMoving());  // the drive does not leave a move running unwatched
+  EXPECT_EQ(panel->samples().samples.size(), 1u);
+  EXPECT_FALSE(child<QPushButton>(&window, "multiPoseDrive")->isEnabled());
+
+  // Reconnect: the app carries on, a manual capture works.
+  click("trackerConnect");
+  ASSERT_TRUE(waitFor([&] { return studio->session()->latestFrame().has_value(); }));
+  click("multiPoseCaptureHere");
+  ASSERT_TRUE(waitFor([&] { return panel->samples().samples.size() == 2; }, 10000)) << panel->message().toStdString();
+  EXPECT_FALSE(panel->isBusy());
+}
+
+TEST_F(MultiPoseFlow, ManualCapturesAboutOneAxisAreRefusedInTheCoresWords) {
+  auto robot = studio->session()->sharedRobot();
+  ASSERT_TRUE(robot);
+  const auto start = studio->session()->latestRobotState()->joints_rad;
+  for (int i = 0; i < 4; ++i) {
+    std::vector<double> q = start;
+    q[5] += (i - 1.5) * 25.0 / kDeg;  // only the wrist's last joint turns
+    ASSERT_TRUE(robot->moveJoints(q, 0.8));
+    ASSERT_TRUE(waitFor([&] {
+      const auto s = studio->session()->latestRobotState();
+      return s && !s->moving && std::abs(s->joints_rad[5] - q[5]) < 0.1 / kDeg;
+    }, 15000));
+    click("multiPoseCaptureHere");
+    ASSERT_TRUE(waitFor([&] { return !panel->isBusy(); }, 15000));
+    ASSERT_EQ(panel->samples().samples.size(), static_cast<std::size_t>(i + 1)) << panel->message().toStdString();
+  }
+  // Observability says what is missing, in the core's words.
+  const auto report = core::handeye::analyseObservability(panel->samples().samples);
+  ASSERT_FALSE(report.refusal.empty());
+  EXPECT_TRUE(panel->observabilityText().contains(QString::fromStdString(report.refusal)))
+      << panel->observabilityText().toStdString();
+  std::printf("observability: %s\n", panel->observabilityText().toUtf8().constData());
+  // Solve: every method refuses, each with its reason in the table; nothing can be applied.
+  click("multiPoseSolve");
+  auto* table = child<QTableWidget>(&window, "multiPoseResults");
+  ASSERT_EQ(table->rowCount(), 7);
+  for (int row = 0; row < table->rowCount(); ++row) {
+    const auto& o = panel->outcomes()[static_cast<std::size_t>(row)];
+    EXPECT_FALSE(o.result) << row;
+    EXPECT_FALSE(o.refusal.isEmpty());
+    EXPECT_TRUE(table->item(row, 7)->text().startsWith(QStringLiteral("refused: "))) << table->item(row, 7)->text().toStdString();
+  }
+  EXPECT_TRUE(panel->message().contains(QStringLiteral("refused")));
+  EXPECT_FALSE(child<QPushButton>(&window, "multiPoseApply")->isEnabled());
+  EXPECT_FALSE(studio->calibrations()->active());
+}
+
+TEST_F(MultiPoseFlow, DeviationChartPlotsTheActiveCalibrationAgainstTheThreshold) {
+  DeviationChart* chart = studio->deviationChart();
+  ASSERT_NE(chart, nullptr);
+  QTest::qWait(400);
+  EXPECT_EQ(chart->pointCount(), 0);  // no calibration active
+  EXPECT_TRUE(chart->statusText().contains(QStringLiteral("No calibration")));
+  EXPECT_DOUBLE_EQ(chart->positionThresholdMm(), studio->config().safety.drift_position_mm);
+  EXPECT_DOUBLE_EQ(chart->rotationThresholdDeg(), studio->config().safety.drift_rotation_deg);
+
+  core::CalibrationResult right;
+  right.method = "truth";
+  right.X_WB = trueX_WB();
+  studio->calibrations()->apply(right);
+  ASSERT_TRUE(waitFor([&] { return chart->pointCount() >= 10; }, 5000)) << chart->statusText().toStdString();
+  // Coalesced: about 10 points a second, not one per tracker frame (150 Hz here).
+  QElapsedTimer t;
+  t.start();
+  const int before = chart->pointCount();
+  QTest::qWait(1000);
+  const double perSecond = (chart->pointCount() - before) * 1000.0 / static_cast<double>(t.elapsed());
+  EXPECT_LT(perSecond, 15.0);
+  EXPECT_GT(perSecond, 5.0);
+  ASSERT_TRUE(chart->latest());
+  std::printf("deviation with the true X_WB: dp %.3f mm, dtheta %.4f deg; %.1f points/s\n", chart->latest()->position_mm,
+              chart->latest()->rotation_rad * kDeg, perSecond);
+  EXPECT_LT(chart->latest()->position_mm, chart->positionThresholdMm());
+  EXPECT_FALSE(chart->statusText().contains(QStringLiteral("ABOVE")));
+
+  core::CalibrationResult wrong = right;
+  wrong.X_WB = right.X_WB * core::makePose(Eigen::Matrix3d::Identity(), {10.0, 0.0, 0.0});
+  studio->calibrations()->apply(wrong);
+  ASSERT_TRUE(waitFor([&] { return chart->pointCount() >= 3; }, 5000));
+  ASSERT_TRUE(chart->latest());
+  EXPECT_NEAR(chart->latest()->position_mm, 10.0, 1.5);
+  EXPECT_TRUE(chart->statusText().contains(QStringLiteral("ABOVE THRESHOLD"))) << chart->statusText().toStdString();
+}
+
+}  // namespace
+}  // namespace pamc::ui

@@ -1,0 +1,194 @@
+#pragma once
+// The multi-pose calibration wizard: for a marker body on the flange whose mount is unknown (a
+// GRBM, or the CRBM as a cross-check), it plans well-conditioned postures with the core planner
+// for the configured robot model and workspace (shown as ghost flanges in the 3D view), drives
+// the robot through them after the operator has confirmed, and at each posture waits until the
+// robot's joints AND the marker body have been still for the settle time, then captures one
+// sample: the robust mean of N frames of the body in W, paired with a robot state measured
+// during those frames (never one from before the robot settled). Robots the app does not drive
+// are calibrated with "Capture here" at postures the operator chooses.
+//
+// Observability (core handeye/Observability.h) is shown live after every sample, in the core's
+// words: what rotation is still missing. Solve runs every multi-pose method of core::calibrate()
+// and lists them side by side (base, residuals, uncertainty, holdout, mount check, or the reason
+// a method refused); the recommended method (ml) is highlighted and selected. Save writes the
+// selected result into the history (never overwriting), Apply makes it active, as in the PAMC
+// panel.
+//
+// Stop ends the drive at once (an immediate stop to the robot) and keeps the samples taken;
+// Drive resumes with the next pose not yet captured. A device that disconnects, a robot error, a
+// robot that stops short of its target or a body that stays out of sight ends the drive with the
+// reason shown; the samples taken stay. Everything runs from a GUI-thread timer that polls the
+// session: the GUI never waits on a device. GUI thread only.
+
+#include "pamc/core/Calibration.h"
+#include "pamc/core/CalibrationResult.h"
+#include "pamc/core/Samples.h"
+#include "pamc/core/StudioConfig.h"
+#include "pamc/core/handeye/Observability.h"
+#include "pamc/core/handeye/PosePlanner.h"
+#include "pamc/devices/Robot.h"
+
+#include <QDockWidget>
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <vector>
+
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QProgressBar;
+class QPushButton;
+class QSpinBox;
+class QTableWidget;
+class QTimer;
+
+namespace pamc::ui {
+
+class CalibrationStore;
+class DeviceSession;
+class SceneModel;
+
+class MultiPosePanel : public QDockWidget {
+  Q_OBJECT
+
+ public:
+  enum class Phase { Idle, Moving, Settling, Capturing };
+
+  // One method's answer to the samples, or why it refused them.
+  struct MethodOutcome {
+    core::Method method = core::Method::Ml;
+    std::optional<core::CalibrationResult> result;
+    QString refusal;
+  };
+
+  // scene (may be null) gets the planned poses; config is read when planning and capturing.
+  MultiPosePanel(DeviceSession* session, CalibrationStore* store, SceneModel* scene,
+                 std::function<core::StudioConfig()> config, QWidget* parent = nullptr);
+  ~MultiPosePanel() override;
+
+  // Settings of the next plan and captures.
+  int poseCount() const;
+  void setPoseCount(int poses);
+  int framesPerPose() const;
+  void setFramesPerPose(int frames);
+  int settleMs() const;
+  void setSettleMs(int ms);
+  double speedFraction() const;
+  void setSpeedFraction(double fraction);
+  QString markerBody() const;  // default: the configuration's CRBM
+  void setMarkerBody(const QString& name);
+
+  // Asked before the robot moves; true goes ahead. The default asks with a message box.
+  void setDriveConfirmation(std::function<bool(const QString& question)> confirm);
+  // Why the robot may not be driven now (e.g. teleoperation is armed), empty when it may.
+  void setRobotBusyCheck(std::function<QString()> busy);
+
+  // The button actions, for tests and shortcuts; false when refused (the reason is shown).
+  bool planPoses();
+  bool drive();
+  void stop();         // immediate stop; the samples taken stay
+  bool captureHere();  // one sample at the robot's current posture (not driven by the app)
+  bool solve();
+  void clearSamples();
+  bool save();
+  bool apply();
+
+  Phase phase() const { return phase_; }
+  bool isBusy() const { return phase_ != Phase::Idle; }
+  bool isDriving() const { return driving_; }
+  const std::optional<core::handeye::PosePlan>& plan() const { return plan_; }
+  int nextPose() const { return nextPose_; }  // index of the next planned pose to capture
+  const core::SampleSet& samples() const { return samples_; }
+  const std::optional<core::handeye::ObservabilityReport>& observability() const { return observability_; }
+  const std::vector<MethodOutcome>& outcomes() const { return outcomes_; }
+  // The row Save and Apply act on (ml after a solve, when it succeeded), or nullopt.
+  std::optional<core::CalibrationResult> selectedResult() const;
+  std::optional<core::Method> selectedMethod() const;
+  void selectMethod(core::Method method);
+
+  QString message() const;
+  QString observabilityText() const;
+
+ signals:
+  void sampleCaptured(int samples);
+  void driveFinished(bool completed);  // all planned poses captured (true), or stopped/failed
+  void solved();
+
+ private:
+  void step();
+  void stepMoving(const devices::RobotState& state);
+  void stepSettling(const devices::RobotState& state);
+  void stepCapturing(const devices::RobotState& state);
+  void startMove();
+  void startSettling();
+  void finishSample();
+  void fail(const QString& why);
+  void setMessage(const QString& text, const char* colour = nullptr);
+  void updateObservability();
+  void updateTable();
+  void updateScene();
+  void updateButtons();
+  bool checkDevices(bool needRobotCommands);
+
+  DeviceSession* session_;
+  CalibrationStore* store_;
+  SceneModel* scene_;
+  std::function<core::StudioConfig()> config_;
+  std::function<bool(const QString&)> confirm_;
+  std::function<QString()> busy_;
+
+  QSpinBox* poses_;
+  QSpinBox* frames_;
+  QSpinBox* settle_;
+  QDoubleSpinBox* speed_;
+  QComboBox* body_;
+  QPushButton* plan_button_;
+  QPushButton* drive_;
+  QPushButton* stop_;
+  QPushButton* capture_;
+  QPushButton* solve_;
+  QPushButton* clear_;
+  QPushButton* save_;
+  QPushButton* apply_;
+  QProgressBar* progress_;
+  QLabel* message_;
+  QLabel* planInfo_;
+  QLabel* observabilityLabel_;
+  QTableWidget* table_;
+  QTimer* timer_;
+
+  core::StudioConfig captureConfig_;
+  std::optional<core::handeye::PosePlan> plan_;
+  std::string planBody_;  // the marker body the plan and the samples are for
+  core::SampleSet samples_;
+  std::optional<core::handeye::ObservabilityReport> observability_;
+  std::vector<MethodOutcome> outcomes_;
+  std::map<int, QString> savedPaths_;  // by row of outcomes_
+
+  // The drive or capture in progress.
+  Phase phase_ = Phase::Idle;
+  bool driving_ = false;
+  int nextPose_ = 0;
+  std::vector<double> target_;
+  bool sawMoving_ = false;
+  qint64 phaseStartMs_ = 0;
+  qint64 stoppedShortMs_ = 0;
+  std::uint64_t lastSequence_ = 0;
+  std::vector<double> stillJoints_;
+  qint64 jointsStillSinceMs_ = 0;
+  std::optional<core::Pose> markerReference_;  // X_KM the stillness is measured against
+  qint64 markerStillSinceMs_ = 0;
+  QString settleProblem_;
+  std::vector<core::Pose> captured_;  // X_WM of the frames of the sample being captured
+  double captureStartStateT_ = 0.0;
+  std::optional<core::Pose> freshX_BF_;
+  double freshStateT_ = 0.0;
+  qint64 lastCaptureProgressMs_ = 0;
+  qint64 driveStartedMs_ = 0;
+};
+
+}  // namespace pamc::ui
