@@ -35,11 +35,12 @@ find_package(nlohmann_json 3.11 REQUIRED)
 if(PAMC_BUILD_UI)
   find_package(Qt6 6.4 REQUIRED COMPONENTS Core Network Gui Widgets OpenGL OpenGLWidgets Charts Test)
 else()
-  find_package(Qt6 6.4 REQUIRED COMPONENTS Core Network Test)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Core Network Gui Widgets Charts Test)
 endif()
 
 add_subdirectory(core)
 add_subdirectory(devices)
+add_subdirectory(ui/charts)  # also without PAMC_BUILD_UI: pamc-cli report draws with it
 if(PAMC_BUILD_UI)
   add_subdirectory(ui)
 endif()

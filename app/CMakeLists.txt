@@ -9,8 +9,10 @@ add_executable(pamc-cli
   cli/FakeTrackerCommand.cpp
   cli/FakeRobotCommand.cpp
   cli/TeleopCommand.cpp
+  cli/ExperimentCommand.cpp
+  cli/ReportCommand.cpp
 )
-target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc_warnings)
+target_link_libraries(pamc-cli PRIVATE pamc::core pamc::devices pamc::charts pamc_warnings)
 install(TARGETS pamc-cli)
 
 if(PAMC_BUILD_UI)

@@ -4,10 +4,15 @@
 // 0 success, 2 unusable input (or a usage error), 3 data that cannot determine the answer,
 // 1 any other failure (for example an output file that cannot be written).
 
+#include <filesystem>
 #include <iosfwd>
 #include <string>
 #include <string_view>
 #include <vector>
+
+namespace pamc::core::report {
+struct ComparisonReport;
+}
 
 namespace pamc::cli {
 
@@ -26,5 +31,12 @@ int runSimulate(const std::vector<std::string>& args);
 int runFakeTracker(const std::vector<std::string>& args);
 int runFakeRobot(const std::vector<std::string>& args);
 int runTeleop(const std::vector<std::string>& args);
+int runExperiment(const std::vector<std::string>& args);
+int runReport(const std::vector<std::string>& args);
+
+// Writes report.csv, report.html (every method), fig8.png and fig9.png (the methods named in
+// figure_methods, all when empty) into dir (ReportCommand.cpp).
+void writeComparisonReport(const std::filesystem::path& dir, const core::report::ComparisonReport& report,
+                           const std::vector<std::string>& figure_methods = {});
 
 }  // namespace pamc::cli

@@ -40,6 +40,14 @@ constexpr std::array kCommands{
             "[--mode aligned|relative] [--scale X]",
             "Run safety-governed teleoperation headless, engaged from the start; JSON lines of state and halts.",
             &pamc::cli::runTeleop},
+    Command{"experiment", "experiment --scenario paper|default --repeat N --out DIR [--seed S] [--crbm-error-mm X] [--crbm-error-deg X]",
+            "Rerun the paper's comparison on the simulated studio: N PAMC, multi-pose (2, 3, 6, 12 postures) and "
+            "manual calibrations; every result and the report go to DIR.",
+            &pamc::cli::runExperiment},
+    Command{"report", "report RESULTS.json... [--reference RESULT.json] --out DIR [--figure-methods M,...]",
+            "Per method mean, std and CV of dp, dtheta (against the reference, default the mean PAMC result) and "
+            "time: report.csv, report.html, fig8.png, fig9.png.",
+            &pamc::cli::runReport},
 };
 
 void printHelp(std::ostream& out) {
