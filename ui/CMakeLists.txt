@@ -25,6 +25,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(pamc_ui
   include/pamc/ui/CalibrationPanel.h
   include/pamc/ui/CalibrationStore.h
+  include/pamc/ui/ComparisonPanel.h
   include/pamc/ui/DevicePanel.h
   include/pamc/ui/DeviceSession.h
   include/pamc/ui/DeviationChart.h
@@ -33,6 +34,7 @@ add_library(pamc_ui
   include/pamc/ui/TeleopPanel.h
   src/CalibrationPanel.cpp
   src/CalibrationStore.cpp
+  src/ComparisonPanel.cpp
   src/DevicePanel.cpp
   src/DeviceSession.cpp
   src/DeviationChart.cpp
@@ -71,7 +73,7 @@ qt_add_resources(pamc_ui pamc_studio_resources
 target_include_directories(pamc_ui PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(pamc_ui
-  PUBLIC pamc::core pamc::devices Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
+  PUBLIC pamc::core pamc::devices pamc::charts Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
   PRIVATE ${VTK_LIBRARIES} Qt6::Charts pamc_warnings)
 # Registers the OpenGL object factories (mapper, renderer, text): without it VTK has no
 # concrete classes at run time.

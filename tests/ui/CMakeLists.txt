@@ -37,3 +37,7 @@ set_tests_properties(ui.render ui.studio-screenshot PROPERTIES
   SKIP_RETURN_CODE 77
   RESOURCE_LOCK xvfb  # xvfb-run -a can pick the same display for two tests started together
   TIMEOUT 240)
+
+pamc_add_test(pamc-comparison-ui-tests ui
+  SOURCES OffscreenTestMain.cpp ComparisonPanelTest.cpp
+  LIBS pamc::ui Qt6::Test)

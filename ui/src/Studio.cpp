@@ -5,6 +5,7 @@
 #include "pamc/core/kinematics/SerialChain.h"
 #include "pamc/ui/CalibrationPanel.h"
 #include "pamc/ui/CalibrationStore.h"
+#include "pamc/ui/ComparisonPanel.h"
 #include "pamc/ui/DemoScene.h"
 #include "pamc/ui/DevicePanel.h"
 #include "pamc/ui/DeviceSession.h"
@@ -71,6 +72,10 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea);
   window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea);
   window_->splitDockWidget(teleopPanel_, deviationChart_, Qt::Horizontal);
+  auto* comparisonPanel = new ComparisonPanel(store_, window_);  // a tab beside teleoperation
+  window_->addPanel(comparisonPanel, Qt::BottomDockWidgetArea);
+  window_->tabifyDockWidget(teleopPanel_, comparisonPanel);
+  teleopPanel_->raise();
   // The multi-pose drive and teleoperation never command the robot together; any stop ends both.
   multiPosePanel_->setRobotBusyCheck([this] {
     return teleopPanel_->loopRunning() ? tr("teleoperation is armed; disarm it first") : QString();
