@@ -1,5 +1,7 @@
 #include "StudioOptions.h"
 
+#include "ScreenshotPages.h"
+
 #include <QCommandLineParser>
 #include <QCoreApplication>
 
@@ -19,6 +21,13 @@ std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, in
                      "(0 on success)."),
       QStringLiteral("file"));
   parser.addOption(screenshot);
+  const QCommandLineOption screenshotPage(
+      QStringLiteral("screenshot-page"),
+      QStringLiteral("With --screenshot: first fill one screen as an operator would, then shoot it. <name> is one "
+                     "of %1 (multi-pose drives the simulated robot only).")
+          .arg(screenshotPageNames().join(QStringLiteral(", "))),
+      QStringLiteral("name"));
+  parser.addOption(screenshotPage);
   const QCommandLineOption sim(QStringLiteral("sim"),
                                QStringLiteral("Connect the tracker and the robot to the simulated studio (sim://); "
                                               "also the default when no device was ever configured."));
@@ -66,6 +75,21 @@ std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, in
       return std::nullopt;
     }
     options.screenshotPath = path;
+  }
+  if (parser.isSet(screenshotPage)) {
+    const QString page = parser.value(screenshotPage).trimmed();
+    if (!screenshotPageNames().contains(page)) {
+      std::fprintf(stderr, "pamc-studio: --screenshot-page: unknown page '%s' (known: %s)\n", qPrintable(page),
+                   qPrintable(screenshotPageNames().join(QStringLiteral(", "))));
+      exitCode = 2;
+      return std::nullopt;
+    }
+    if (!options.screenshotPath) {
+      std::fprintf(stderr, "pamc-studio: --screenshot-page needs --screenshot FILE\n");
+      exitCode = 2;
+      return std::nullopt;
+    }
+    options.screenshotPage = page;
   }
   options.simulated = parser.isSet(sim);
   auto value = [&parser](const QCommandLineOption& option, const char* what) -> std::optional<QString> {

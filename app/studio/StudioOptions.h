@@ -10,6 +10,7 @@ namespace pamc::studio {
 
 struct StudioOptions {
   std::optional<QString> screenshotPath;  // --screenshot FILE.png: render, write, exit
+  std::optional<QString> screenshotPage;  // --screenshot-page NAME: fill that screen first
   bool simulated = false;                 // --sim: tracker and robot on the simulated studio
   std::optional<QString> trackerUri;      // --tracker URI
   std::optional<QString> robotUri;        // --robot URI

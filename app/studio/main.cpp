@@ -1,6 +1,7 @@
 // pamc-studio: the operator application. Wiring only: options, the surface format VTK needs,
 // the main window and the studio (devices, panels, settings) on it.
 
+#include "ScreenshotPages.h"
 #include "StudioOptions.h"
 
 #include "pamc/core/Errors.h"
@@ -85,6 +86,26 @@ int main(int argc, char** argv) {
   studio.start();
   window.show();
 
-  if (options->screenshotPath) scheduleScreenshot(app, window, *options->screenshotPath, options->screenshotTimeoutMs);
+  if (options->screenshotPath && options->screenshotPage) {
+    constexpr int kPageTimeoutMs = 180000;
+    QTimer::singleShot(kPageTimeoutMs, &app, [&app, page = *options->screenshotPage] {
+      std::fprintf(stderr, "pamc-studio: the %s page was not ready within %d s; no screenshot written\n",
+                   qPrintable(page), kPageTimeoutMs / 1000);
+      app.exit(1);
+    });
+    pamc::studio::prepareScreenshotPage(*options->screenshotPage, studio, window,
+                                        [&app, &window, &options](const QString& error) {
+                                          if (!error.isEmpty()) {
+                                            std::fprintf(stderr, "pamc-studio: --screenshot-page %s: %s\n",
+                                                         qPrintable(*options->screenshotPage), qPrintable(error));
+                                            app.exit(1);
+                                            return;
+                                          }
+                                          scheduleScreenshot(app, window, *options->screenshotPath,
+                                                             options->screenshotTimeoutMs);
+                                        });
+  } else if (options->screenshotPath) {
+    scheduleScreenshot(app, window, *options->screenshotPath, options->screenshotTimeoutMs);
+  }
   return app.exec();
 }

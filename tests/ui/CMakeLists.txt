@@ -13,6 +13,7 @@ pamc_add_test(pamc-ui-tests ui
     SceneViewFallbackTest.cpp
     StudioCommandLineTest.cpp
     StudioFlowTest.cpp
+    StudioScreenshotPagesTest.cpp
     StudioSettingsTest.cpp
   LIBS pamc::ui Qt6::Test Qt6::Network)
 target_compile_definitions(pamc-ui-tests PRIVATE PAMC_STUDIO_EXE="$<TARGET_FILE:pamc-studio>")

@@ -69,13 +69,13 @@ DeviationChart::DeviationChart(DeviceSession* session, CalibrationStore* store,
   auto* layout = new QVBoxLayout(body);
   layout->setContentsMargins(2, 2, 2, 2);
 
-  d->position->setName(tr("dp (mm, eq. 6)"));
+  d->position->setName(tr("dp"));
   d->position->setObjectName(QStringLiteral("deviationPosition"));
-  d->rotation->setName(tr("dθ (°, eq. 7)"));
+  d->rotation->setName(tr("dθ"));
   d->rotation->setObjectName(QStringLiteral("deviationRotation"));
-  d->positionLimit->setName(tr("dp threshold"));
+  d->positionLimit->setName(tr("dp limit"));
   d->positionLimit->setObjectName(QStringLiteral("deviationPositionThreshold"));
-  d->rotationLimit->setName(tr("dθ threshold"));
+  d->rotationLimit->setName(tr("dθ limit"));
   d->rotationLimit->setObjectName(QStringLiteral("deviationRotationThreshold"));
   d->position->setPen(QPen(QColor(60, 140, 230), 2));
   d->rotation->setPen(QPen(QColor(230, 140, 40), 2));
@@ -84,8 +84,11 @@ DeviationChart::DeviationChart(DeviceSession* session, CalibrationStore* store,
 
   d->time->setTitleText(tr("time (s)"));
   d->time->setLabelFormat(QStringLiteral("%.0f"));
-  d->mm->setTitleText(tr("dp (mm)"));
-  d->deg->setTitleText(tr("dθ (°)"));
+  d->time->setTickCount(7);
+  d->mm->setLabelFormat(QStringLiteral("%.1f"));
+  d->deg->setLabelFormat(QStringLiteral("%.2f"));
+  d->mm->setTitleText(tr("dp (mm, eq. 6)"));
+  d->deg->setTitleText(tr("dθ (°, eq. 7)"));
   d->chart->addAxis(d->time, Qt::AlignBottom);
   d->chart->addAxis(d->mm, Qt::AlignLeft);
   d->chart->addAxis(d->deg, Qt::AlignRight);
@@ -104,7 +107,7 @@ DeviationChart::DeviationChart(DeviceSession* session, CalibrationStore* store,
   auto* view = new QChartView(d->chart, body);
   view->setObjectName(QStringLiteral("deviationChartView"));
   view->setRenderHint(QPainter::Antialiasing);
-  view->setMinimumHeight(160);
+  view->setMinimumSize(260, 150);
   layout->addWidget(view, 1);
   status_ = new QLabel(body);
   status_->setObjectName(QStringLiteral("deviationStatus"));

@@ -13,7 +13,7 @@
 #include <QDir>
 #include <QDoubleSpinBox>
 #include <QFileInfo>
-#include <QFormLayout>
+#include <QGridLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
@@ -97,25 +97,29 @@ MultiPosePanel::MultiPosePanel(DeviceSession* session, CalibrationStore* store, 
   title->setWordWrap(true);
   layout->addWidget(title);
 
-  auto* form = new QFormLayout;
+  // Two columns of settings, so the results table keeps the height.
+  auto* form = new QGridLayout;
   body_ = new QComboBox(body);
   body_->setObjectName(QStringLiteral("multiPoseBody"));
   body_->setEditable(true);
   body_->setToolTip(tr("The tracker body mounted on the flange"));
-  form->addRow(tr("Marker body"), body_);
+  form->addWidget(new QLabel(tr("Marker body"), body), 0, 0);
+  form->addWidget(body_, 0, 1);
   poses_ = new QSpinBox(body);
   poses_->setObjectName(QStringLiteral("multiPoseCount"));
   poses_->setRange(3, 60);
   poses_->setValue(12);
   poses_->setSuffix(tr(" poses"));
-  form->addRow(tr("Plan"), poses_);
+  form->addWidget(new QLabel(tr("Plan"), body), 0, 2);
+  form->addWidget(poses_, 0, 3);
   frames_ = new QSpinBox(body);
   frames_->setObjectName(QStringLiteral("multiPoseFrames"));
   frames_->setRange(1, 1000);
   frames_->setValue(10);
   frames_->setSuffix(tr(" frames"));
   frames_->setToolTip(tr("Tracker frames averaged into each sample"));
-  form->addRow(tr("Average"), frames_);
+  form->addWidget(new QLabel(tr("Average"), body), 1, 0);
+  form->addWidget(frames_, 1, 1);
   settle_ = new QSpinBox(body);
   settle_->setObjectName(QStringLiteral("multiPoseSettle"));
   settle_->setRange(0, 10000);
@@ -123,13 +127,15 @@ MultiPosePanel::MultiPosePanel(DeviceSession* session, CalibrationStore* store, 
   settle_->setValue(500);
   settle_->setSuffix(tr(" ms"));
   settle_->setToolTip(tr("How long the joints and the marker body must be still before a capture"));
-  form->addRow(tr("Settle"), settle_);
+  form->addWidget(new QLabel(tr("Settle"), body), 1, 2);
+  form->addWidget(settle_, 1, 3);
   speed_ = new QDoubleSpinBox(body);
   speed_->setObjectName(QStringLiteral("multiPoseSpeed"));
   speed_->setRange(1.0, 100.0);
   speed_->setValue(20.0);
   speed_->setSuffix(tr(" % of max joint speed"));
-  form->addRow(tr("Speed"), speed_);
+  form->addWidget(new QLabel(tr("Speed"), body), 2, 0);
+  form->addWidget(speed_, 2, 1, 1, 3);
   layout->addLayout(form);
 
   auto* row1 = new QHBoxLayout;
@@ -189,7 +195,7 @@ MultiPosePanel::MultiPosePanel(DeviceSession* session, CalibrationStore* store, 
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->verticalHeader()->setVisible(false);
   table_->horizontalHeader()->setStretchLastSection(true);
-  table_->setMinimumHeight(160);
+  table_->setMinimumHeight(200);
   layout->addWidget(table_, 1);
 
   auto* keep = new QHBoxLayout;

@@ -72,6 +72,10 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea);
   window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea);
   window_->splitDockWidget(teleopPanel_, deviationChart_, Qt::Horizontal);
+  // Starting sizes (a restored layout replaces them): the 3D view keeps most of the height.
+  window_->resizeDocks({teleopPanel_}, {250}, Qt::Vertical);
+  window_->resizeDocks({teleopPanel_, deviationChart_}, {760, 440}, Qt::Horizontal);
+  window_->resizeDocks({calibrationPanel_}, {460}, Qt::Horizontal);
   auto* comparisonPanel = new ComparisonPanel(store_, window_);  // a tab beside teleoperation
   window_->addPanel(comparisonPanel, Qt::BottomDockWidgetArea);
   window_->tabifyDockWidget(teleopPanel_, comparisonPanel);
