@@ -48,7 +48,7 @@ QDoubleSpinBox* spin(double lo, double hi, int decimals, double value, const QSt
 
 ComparisonPanel::ComparisonPanel(CalibrationStore* store, QWidget* parent)
     : QDockWidget(tr("Comparison"), parent), store_(store) {
-  setObjectName(QStringLiteral("comparisonPanel"));
+  setObjectName(QStringLiteral("ComparisonPanel"));
   auto* body = new QWidget;
   auto* layout = new QVBoxLayout(body);
   auto* controls = new QHBoxLayout;
