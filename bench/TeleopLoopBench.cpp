@@ -7,7 +7,9 @@
 // each, and halted_fraction is the share of the session spent halted); the latency from a frame's
 // arrival at the loop (the tracker handler) to its target computed, for every frame, and to the
 // target sent to the robot, for the frames that were streamed; that latency split into waiting
-// for the loop thread and computing; the resident memory sampled every PAMC_TELEOP_RSS_SAMPLE_S
+// for the loop thread and computing; the frame's age at its target (acquisition, on the tracker's
+// clock mapped by the smallest delay, to target: late deliveries by the simulator show here, the
+// tracker's constant 4 ms latency does not); the resident memory sampled every PAMC_TELEOP_RSS_SAMPLE_S
 // seconds (default 10): first, last and largest sample; and the 1-minute load average at the
 // start and the end, and the worst oversleep of a 1 ms sleeper thread (stall_max_ms): the machine
 // is shared, and the latencies include everyone else's scheduling.
@@ -124,7 +126,7 @@ void BM_TeleopPipeline(benchmark::State& state) {
     core::StudioConfig config;
     config.X_FT = truth.X_FT;
     config.X_FTc = truth.X_FTc;
-    Histogram total, sent, wait, compute;
+    Histogram total, sent, wait, compute, age;
     std::vector<double> rss;
     rss.reserve(static_cast<std::size_t>(session_s / sample_s) + 4);
     std::vector<HaltEvent> halts;
@@ -152,6 +154,7 @@ void BM_TeleopPipeline(benchmark::State& state) {
         total.add(s.total());
         wait.add(s.wait_ms);
         compute.add(s.compute_ms);
+        age.add(s.frame_age_ms);
         if (s.streamed) sent.add(s.total());
       }
       for (HaltEvent& halt : loop.takeHalts()) halts.push_back(std::move(halt));
@@ -185,6 +188,8 @@ void BM_TeleopPipeline(benchmark::State& state) {
     state.counters["sent_count"] = static_cast<double>(sent.count());
     state.counters["wait_p99_ms"] = wait.quantile(0.99);
     state.counters["compute_p99_ms"] = compute.quantile(0.99);
+    state.counters["age_p99_ms"] = age.quantile(0.99);
+    state.counters["age_max_ms"] = age.max();
     state.counters["stall_max_ms"] = stalls.worstMs();
     state.counters["stalls_over_20ms"] = stalls.stallsOver20Ms();
     state.counters["rss_first_MiB"] = rss.front();

@@ -270,6 +270,11 @@ GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInpu
     if (const auto fault = robotFault(t_s, robot)) return halt(*fault, true);
   }
   if (!active) {
+    // Armed: the input filter is primed, so an engagement anchors on a filtered pose.
+    if (state_ == TeleopState::Armed && gripper && (!accepted_ || gripper->t_s > accepted_->t_s)) {
+      accepted_ = gripper;
+      X_WC_filtered_ = filter_.update(std::isnan(gripper->sample_t_s) ? gripper->t_s : gripper->sample_t_s, gripper->X_WC);
+    }
     GovernorOutput out;
     out.state = state_;
     out.halt_reason = halt_reason_;

@@ -28,7 +28,6 @@ TeleopLoop::TeleopLoop(std::shared_ptr<Tracker> tracker, std::shared_ptr<Robot> 
       governor_(chainFor(config), config.safety, X_WB, config.X_FT) {
   if (config_.drift_body) governor_.setDriftWatch(config_.X_F_drift.value_or(config_.X_FTc));
   governor_.setInputFilter(core::GripperFilter(kGripperFilterWindowS, kGripperFilterFollowHz));
-  latencies_.reserve(1 << 16);
 }
 
 TeleopLoop::~TeleopLoop() { stop(); }
@@ -126,10 +125,9 @@ std::vector<HaltEvent> TeleopLoop::takeHalts() {
 }
 
 std::vector<LatencySample> TeleopLoop::takeLatencies() {
-  std::vector<LatencySample> taken;
-  taken.reserve(1 << 16);
   std::lock_guard lock(mutex_);
-  taken.swap(latencies_);
+  std::vector<LatencySample> taken(latencies_.begin(), latencies_.end());
+  latencies_.clear();
   return taken;
 }
 
@@ -160,6 +158,7 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   actions_now_.clear();
 
   const double arrival_s = frame ? frame->second : 0.0;
+  const double acquired_s = frame ? tracker_clock_.map(frame->first.t_s, arrival_s) : 0.0;
   bool relatched = false;
   if (frame) {
     // The gripper and the reference from the same frame only; a frame without both leaves the
@@ -177,7 +176,7 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
         gripper_ = core::GripperInput{X_WK * C->X_KBody, arrival_s, f.t_s};
       if (config_.drift_body) {
         if (const BodyObservation* M = seen(*config_.drift_body)) {
-          pending_bodies_.emplace_back(tracker_clock_.map(f.t_s, arrival_s), X_WK * M->X_KBody);
+          pending_bodies_.emplace_back(acquired_s, X_WK * M->X_KBody);
         }
       }
     }
@@ -221,10 +220,13 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   const core::GovernorOutput out = governor_.cycle(now, gripper_, feedback, X_WM, joints_at_frame);
   if (out.send_stop) robot_->stopMotion(StopKind::Immediate);
   bool streamed = false;
-  if (out.joints && now - last_stream_s_ >= stream_period_s_ * 0.999) {
+  // Streamed on a fixed cadence (the first cycle at or after each deadline), so the robot gets
+  // its full rate although cycles come at the tracker's period, not a divisor of the robot's.
+  if (out.joints && now >= next_stream_s_) {
     const std::vector<double> target(out.joints->data(), out.joints->data() + out.joints->size());
     if (robot_->streamJoints(target)) last_ack_s_ = now;
-    last_stream_s_ = now;
+    next_stream_s_ += stream_period_s_;
+    if (next_stream_s_ <= now) next_stream_s_ = now + stream_period_s_;  // late by a period: restart
     streamed = true;
   }
 
@@ -233,9 +235,10 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   if (out.halted_this_cycle) halts_.push_back({now, out.halt_reason});
   if (frame) {
     ++status_.frames;
-    const LatencySample sample{(start - arrival_s) * 1e3, (done - start) * 1e3, streamed};
+    const LatencySample sample{(start - arrival_s) * 1e3, (done - start) * 1e3, (done - acquired_s) * 1e3, streamed};
     status_.last_latency_ms = sample.total();
-    if (latencies_.size() < 1'000'000) latencies_.push_back(sample);
+    if (latencies_.size() >= kLatenciesKept) latencies_.pop_front();
+    latencies_.push_back(sample);
   }
   cycle_times_.push_back(now);
   while (!cycle_times_.empty() && now - cycle_times_.front() > 1.0) cycle_times_.pop_front();

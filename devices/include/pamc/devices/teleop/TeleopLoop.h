@@ -66,10 +66,13 @@ struct TeleopStatus {
 };
 
 // One tracker frame's way through the loop (ms): arrival to the loop thread taking it, and from
-// there to its target computed (and, when streamed is set, sent to the robot).
+// there to its target computed (and, when streamed is set, sent to the robot). frame_age_ms is
+// the frame's age when its target was done, from its acquisition mapped onto the loop's clock
+// (so it includes late deliveries, but not the tracker's constant latency).
 struct LatencySample {
   double wait_ms = 0.0;
   double compute_ms = 0.0;
+  double frame_age_ms = 0.0;
   bool streamed = false;
   double total() const { return wait_ms + compute_ms; }
 };
@@ -106,7 +109,8 @@ class TeleopLoop {
 
   TeleopStatus status() const;
   std::vector<HaltEvent> takeHalts();
-  // Every frame's latency measured since the last call (at most a million kept), for benchmarks.
+  // The frames' latencies measured since the last call, for benchmarks: the newest
+  // kLatenciesKept when nobody asks (the app and the CLI never do), so memory stays bounded.
   std::vector<LatencySample> takeLatencies();
 
  private:
@@ -139,7 +143,8 @@ class TeleopLoop {
   std::vector<std::function<void(core::SafetyGovernor&)>> actions_;
   TeleopStatus status_;
   std::vector<HaltEvent> halts_;
-  std::vector<LatencySample> latencies_;
+  static constexpr std::size_t kLatenciesKept = 1 << 16;
+  std::deque<LatencySample> latencies_;
   std::deque<double> cycle_times_;
   bool running_ = false;
   std::thread thread_;
@@ -150,7 +155,7 @@ class TeleopLoop {
   ClockOffset tracker_clock_;
   std::deque<std::pair<double, core::Pose>> pending_bodies_;  // acquisition (loop clock), X_WM
   std::optional<core::GripperInput> gripper_;
-  double last_stream_s_ = -1e9;
+  double next_stream_s_ = -1e9;  // when the next target may be streamed
   double last_ack_s_ = 0.0;
 };
 
