@@ -112,8 +112,8 @@ class Experiment {
     const std::filesystem::path path = out_ / fileName(run.method, run.method == "pamc" ? 0 : run.postures, index);
     nlohmann::json doc;
     if (run.result) {
+      if (run.postures > 0) run.result->postures = run.postures;
       doc = core::resultToJson(*run.result);
-      if (run.postures > 0) doc["postures"] = run.postures;
     } else {
       doc = core::report::failureToJson(run);
     }

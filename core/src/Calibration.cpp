@@ -3,6 +3,7 @@
 #include "pamc/core/Pamc.h"
 #include "pamc/core/handeye/HandEyeCalibration.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 
@@ -45,6 +46,23 @@ CalibrationResult run(const SampleSet& set, Method method) {
   return calibratePamc(set);  // unreachable: every enumerator is handled above
 }
 
+// Robot postures among the inliers: flange poses closer than 1 mm and 0.1 degree are one posture
+// (PAMC's frames at a standstill), farther ones are distinct.
+int posturesAmongInliers(const SampleSet& set, const std::vector<int>& outliers) {
+  constexpr double kSamePositionMm = 1.0, kSameRotationRad = 0.1 * 3.14159265358979323846 / 180.0;
+  std::vector<Pose> postures;
+  for (std::size_t i = 0; i < set.samples.size(); ++i) {
+    if (std::binary_search(outliers.begin(), outliers.end(), static_cast<int>(i))) continue;
+    const Pose& X_BF = set.samples[i].X_BF;
+    const bool seen = std::any_of(postures.begin(), postures.end(), [&](const Pose& p) {
+      return (p.translation() - X_BF.translation()).norm() < kSamePositionMm &&
+             rotationAngle(p.linear().transpose() * X_BF.linear()) < kSameRotationRad;
+    });
+    if (!seen) postures.push_back(X_BF);
+  }
+  return static_cast<int>(postures.size());
+}
+
 }  // namespace
 
 std::span<const Method> allMethods() { return kMethodList; }
@@ -67,6 +85,7 @@ CalibrationResult calibrate(const SampleSet& set, Method method) {
   result.compute_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (result.created.empty()) result.created = utcTimestampNow();
+  result.postures = posturesAmongInliers(set, result.outliers);
   return result;
 }
 

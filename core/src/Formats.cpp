@@ -142,6 +142,11 @@ CalibrationResult resultFromJson(const json& doc, const std::string& source) {
     r.compute_ms = finiteNumber(*ms, child(top, "compute_ms"));
   if (const auto d = doc.find("duration_s"); d != doc.end())
     r.duration_s = finiteNumber(*d, child(top, "duration_s"));
+  if (const auto p = doc.find("postures"); p != doc.end()) {
+    const double v = finiteNumber(*p, child(top, "postures"));
+    if (v < 1.0 || v != std::floor(v)) reject(child(top, "postures"), "expected a whole number >= 1, got " + shown(*p));
+    r.postures = static_cast<int>(v);
+  }
   return r;
 }
 
@@ -175,6 +180,7 @@ json resultToJson(const CalibrationResult& r) {
                           {"dtheta_deg", r.mount_check->rotation_rad * kRadToDeg}};
   if (r.compute_ms) doc["compute_ms"] = *r.compute_ms;
   if (r.duration_s) doc["duration_s"] = *r.duration_s;
+  if (r.postures) doc["postures"] = *r.postures;
   return doc;
 }
 

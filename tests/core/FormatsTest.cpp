@@ -139,6 +139,7 @@ TEST(Formats, ResultRoundTrips) {
   r.warnings = {"rejected 2 of 30 samples"};
   r.created = "2026-12-13T18:00:00Z";
   r.compute_ms = 0.01;
+  r.postures = 1;
   const json doc = resultToJson(r);
   EXPECT_EQ(doc["format"], "pamc-result/1");
   EXPECT_NEAR(doc["residuals"]["rotation_rms_deg"].get<double>(), 0.0005 * 180 / M_PI, 1e-15);
@@ -151,6 +152,22 @@ TEST(Formats, ResultRoundTrips) {
   EXPECT_EQ(back.warnings, r.warnings);
   EXPECT_EQ(back.compute_ms, r.compute_ms);
   EXPECT_FALSE(back.duration_s.has_value());
+  EXPECT_EQ(back.postures, 1);
+}
+
+TEST(Formats, PosturesMustBeAWholeNumberOfAtLeastOne) {
+  CalibrationResult r;
+  r.method = "ml";
+  for (const json& bad : {json(0), json(2.5), json("3")}) {
+    json doc = resultToJson(r);
+    doc["postures"] = bad;
+    try {
+      resultFromJson(doc, "r.json");
+      ADD_FAILURE() << bad.dump();
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("r.json: postures: expected", 0), 0u) << e.what();
+    }
+  }
 }
 
 TEST(Formats, ResultRejectionsNameTheKey) {

@@ -1,5 +1,6 @@
 #include "pamc/core/Pamc.h"
 
+#include "pamc/core/Calibration.h"
 #include "pamc/core/Deviation.h"
 #include "pamc/core/Errors.h"
 
@@ -158,4 +159,20 @@ TEST(Pamc, RefusesAnEmptySet) {
   SampleSet set;
   set.X_FTc = Pose::Identity();
   EXPECT_THROW(calibratePamc(set), InputError);
+}
+
+// calibrate() records how a result was obtained: the frames of a standstill are one posture.
+TEST(Pamc, TheResultCountsTheRobotPosturesItUsed) {
+  std::mt19937_64 rng(12);
+  const Scene scene = randomScene(rng);
+  SampleSet set = staticCapture(scene, randomFlangePose(rng, 0.5), 10, rng);
+  EXPECT_EQ(calibrate(set, Method::Pamc).postures, 1);
+  for (int posture = 0; posture < 2; ++posture) {
+    const SampleSet more = staticCapture(scene, randomFlangePose(rng, 0.5), 10, rng);
+    set.samples.insert(set.samples.end(), more.samples.begin(), more.samples.end());
+  }
+  const CalibrationResult r = calibrate(set, Method::Pamc);
+  EXPECT_EQ(r.postures, 3);
+  ASSERT_TRUE(r.compute_ms.has_value());
+  EXPECT_GE(*r.compute_ms, 0.0);
 }

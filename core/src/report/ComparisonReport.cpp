@@ -94,10 +94,10 @@ std::string_view outcomeName(RunOutcome outcome) {
 RunRecord runFromResult(CalibrationResult result, int postures, std::string source) {
   RunRecord run;
   run.method = result.method;
-  run.postures = postures > 0 ? postures
-                 : isMultiPose(result.method)
-                     ? result.samples_used + static_cast<int>(result.outliers.size())
-                     : 0;
+  run.postures = postures > 0          ? postures
+                 : result.postures      ? *result.postures
+                 : isMultiPose(result.method) ? result.samples_used + static_cast<int>(result.outliers.size())
+                                             : 0;
   run.duration_s = result.duration_s;
   run.result = std::move(result);
   run.source = std::move(source);

@@ -43,6 +43,7 @@ TEST(HandEyeCalibration, EveryMultiPoseMethodRecoversThePublishedCalibration) {
     EXPECT_LT(base.rotation_rad / kDeg, 0.001) << methodName(m);
     EXPECT_LT(mount.position_mm, 0.05) << methodName(m);
     EXPECT_TRUE(r.outliers.empty()) << methodName(m);
+    EXPECT_EQ(r.postures, static_cast<int>(set.samples.size())) << methodName(m);
     ASSERT_TRUE(r.holdout.has_value()) << methodName(m);
     EXPECT_EQ(r.holdout->folds, 5);
     EXPECT_LT(r.holdout->position_rms_mm, 0.05) << methodName(m);

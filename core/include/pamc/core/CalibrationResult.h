@@ -50,6 +50,7 @@ struct CalibrationResult {
   std::string created;                    // ISO 8601 UTC, e.g. 2026-12-13T18:00:00Z
   std::optional<double> compute_ms;       // solver time
   std::optional<double> duration_s;       // operator time from start to result
+  std::optional<int> postures;            // distinct robot postures among the inliers
 };
 
 // Residuals of every sample under (X_WB, X_FM).
