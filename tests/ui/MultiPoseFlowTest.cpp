@@ -73,7 +73,10 @@ void answerNextQuestion(QMessageBox::StandardButton button, bool* asked) {
   poll->start();
 }
 
-struct MultiPoseFixture : ::testing::Test {
+struct MultiPoseFixture : ::testing::TestWithParam<int> {
+  // The simulated studio's seed (its base pose, mount error and noise): the parameter, else 1.
+  virtual int seed() const { return 1; }
+  QString uri() const { return kFastSim + QStringLiteral("&seed=%1").arg(seed()); }
   QTemporaryDir history;
   MainWindow window;
   Studio* studio = nullptr;
@@ -82,8 +85,8 @@ struct MultiPoseFixture : ::testing::Test {
   void SetUp() override {
     ASSERT_TRUE(history.isValid());
     StudioStartup startup;
-    startup.trackerUri = kFastSim;
-    startup.robotUri = kFastSim;
+    startup.trackerUri = uri();
+    startup.robotUri = uri();
     startup.useSettings = false;
     startup.historyFolder = history.path();
     studio = new Studio(&window, startup);
@@ -101,7 +104,7 @@ struct MultiPoseFixture : ::testing::Test {
 
   template <typename F>
   auto withSim(F&& f) {
-    return studio->session()->simulatedStudio(kFastSim)->withStudio(std::forward<F>(f));
+    return studio->session()->simulatedStudio(uri())->withStudio(std::forward<F>(f));
   }
   core::Pose trueX_WB() {
     return withSim([](devices::SimulatedStudio& s) { return s.truth().X_WB; });
@@ -122,8 +125,11 @@ struct MultiPoseFixture : ::testing::Test {
 };
 
 using MultiPoseFlow = MultiPoseFixture;
+struct MultiPoseSeeds : MultiPoseFixture {
+  int seed() const override { return GetParam(); }
+};
 
-TEST_F(MultiPoseFlow, PlansDrivesCapturesAndSolvesEveryMethodAgainstTheTruth) {
+TEST_P(MultiPoseSeeds, PlansDrivesCapturesAndSolvesEveryMethodAgainstTheTruth) {
   panel->setPoseCount(8);
   click("multiPosePlan");
   ASSERT_TRUE(panel->plan()) << panel->message().toStdString();
@@ -196,6 +202,9 @@ TEST_F(MultiPoseFlow, PlansDrivesCapturesAndSolvesEveryMethodAgainstTheTruth) {
   const auto ml = panel->selectedResult();
   ASSERT_TRUE(ml);
   const core::Deviation error = core::deviationBetween(ml->X_WB, truth);
+  std::printf("seed %d: ml X_WB vs truth dp %.3f mm, dtheta %.4f deg (predicted 1 sigma %.3f mm); %s\n", seed(),
+              error.position_mm, error.rotation_rad * kDeg, panel->plan()->predicted_position_mm,
+              panel->message().toUtf8().constData());
   EXPECT_LT(error.position_mm, 3.0);
   EXPECT_LT(error.rotation_rad * kDeg, 0.2);
   ASSERT_TRUE(ml->mount_check);  // the CRBM's design mount is the cross-check
@@ -221,6 +230,8 @@ TEST_F(MultiPoseFlow, PlansDrivesCapturesAndSolvesEveryMethodAgainstTheTruth) {
     EXPECT_EQ(studio->calibrations()->savedCount(), 2);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Sim, MultiPoseSeeds, ::testing::Values(1, 2, 3));
 
 TEST_F(MultiPoseFlow, StopMidDriveStopsTheRobotAtOnceAndDriveResumes) {
   panel->setPoseCount(6);
@@ -254,6 +265,25 @@ TEST_F(MultiPoseFlow, StopMidDriveStopsTheRobotAtOnceAndDriveResumes) {
   EXPECT_FALSE(panel->isBusy());
   QTest::qWait(300);
   EXPECT_FALSE(robotMoving());
+}
+
+TEST_F(MultiPoseFlow, ArmingTeleoperationEndsTheDriveAndADriveIsRefusedWhileArmed) {
+  core::CalibrationResult truth;
+  truth.method = "truth";
+  truth.X_WB = trueX_WB();
+  studio->calibrations()->apply(truth);
+  panel->setPoseCount(4);
+  ASSERT_TRUE(panel->planPoses()) << panel->message().toStdString();
+  driveConfirmed();
+  ASSERT_TRUE(waitFor([&] { return robotMoving(); }, 10000));
+  ASSERT_TRUE(studio->teleopPanel()->arm());
+  ASSERT_TRUE(waitFor([&] { return !panel->isBusy(); }, 2000));
+  EXPECT_TRUE(panel->message().contains(QStringLiteral("teleoperation is armed"))) << panel->message().toStdString();
+  EXPECT_FALSE(robotMoving());
+  // While armed, a drive is refused before anything is asked.
+  EXPECT_FALSE(panel->drive());
+  EXPECT_TRUE(panel->message().contains(QStringLiteral("cannot be driven"))) << panel->message().toStdString();
+  studio->teleopPanel()->disarm();
 }
 
 TEST_F(MultiPoseFlow, TrackerLostMidDriveEndsItWithTheReasonAndTheAppStaysUsable) {

@@ -301,6 +301,15 @@ bool MultiPosePanel::planPoses() {
   const std::string body = markerBody().toStdString();
   const auto frame = session_->latestFrame();
   const auto state = session_->latestRobotState();
+  if (static_cast<int>(state->joints_rad.size()) != chain->dof()) {
+    setMessage(tr("The robot reports %1 joints but the configured model \"%2\" has %3: check robot_model in the "
+                  "studio configuration.")
+                   .arg(state->joints_rad.size())
+                   .arg(QString::fromStdString(config.robot_model))
+                   .arg(chain->dof()),
+               "#d23030");
+    return false;
+  }
   const auto reference = frame->bodies.find(config.reference_body);
   if (reference == frame->bodies.end() || !reference->second) {
     setMessage(tr("The reference W \"%1\" is not visible: the planner needs to know where the tracker is.")
@@ -394,7 +403,9 @@ void MultiPosePanel::startMove() {
   target_ = toStd(pose.q);
   auto robot = session_->sharedRobot();
   if (!robot) return fail(tr("The robot is not connected."));
-  if (!robot->moveJoints(target_, speedFraction())) {
+  // Never faster than the studio configuration allows.
+  const double speed = std::min(speedFraction(), captureConfig_.safety.joint_speed_fraction);
+  if (!robot->moveJoints(target_, speed)) {
     const std::string why = robot->status().last_error;
     return fail(tr("The robot refused pose %1: %2")
                     .arg(nextPose_ + 1)
@@ -471,6 +482,9 @@ void MultiPosePanel::step() {
   if (!isBusy()) return;
   const auto state = session_->latestRobotState();
   if (!state) return fail(tr("The robot stopped reporting its state."));
+  if (driving_ && busy_) {
+    if (const QString why = busy_(); !why.isEmpty()) return fail(tr("The drive ended: %1.").arg(why));
+  }
   if (state->error_code != 0) {
     if (driving_) {
       if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);

@@ -84,7 +84,8 @@ class MultiPosePanel : public QDockWidget {
 
   // Asked before the robot moves; true goes ahead. The default asks with a message box.
   void setDriveConfirmation(std::function<bool(const QString& question)> confirm);
-  // Why the robot may not be driven now (e.g. teleoperation is armed), empty when it may.
+  // Why the robot may not be driven now (e.g. teleoperation is armed), empty when it may; checked
+  // before a drive and at every step of one (a reason ends the drive and stops the robot).
   void setRobotBusyCheck(std::function<QString()> busy);
 
   // The button actions, for tests and shortcuts; false when refused (the reason is shown).
