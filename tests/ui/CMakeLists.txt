@@ -23,6 +23,7 @@ add_executable(pamc-ui-render-tests
   RenderTestMain.cpp
   SceneRenderTest.cpp
   LiveSceneRenderTest.cpp
+  PlannedPosesRenderTest.cpp
   StudioScreenshotTest.cpp)
 target_link_libraries(pamc-ui-render-tests PRIVATE pamc::ui Qt6::Test GTest::gtest pamc_warnings)
 target_compile_definitions(pamc-ui-render-tests PRIVATE PAMC_STUDIO_EXE="$<TARGET_FILE:pamc-studio>")

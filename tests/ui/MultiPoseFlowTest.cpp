@@ -31,6 +31,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <numbers>
 
@@ -229,6 +231,31 @@ TEST_P(MultiPoseSeeds, PlansDrivesCapturesAndSolvesEveryMethodAgainstTheTruth) {
     click("multiPoseSave");
     EXPECT_EQ(studio->calibrations()->savedCount(), 2);
   }
+}
+
+TEST(SceneModelPlannedPoses, StoresThePlanSignalsItAndFollowsTheBase) {
+  SceneModel model;
+  std::vector<ScenePart> parts;
+  QObject::connect(&model, &SceneModel::changed, [&](ScenePart p) { parts.push_back(p); });
+  core::Pose X = core::Pose::Identity();
+  X.translation() = Eigen::Vector3d(0, 0, 300);
+  model.setPlannedPoses({X, X}, 5);  // an index out of range highlights nothing
+  EXPECT_EQ(model.plannedPoses().size(), 2u);
+  EXPECT_EQ(model.currentPlannedPose(), -1);
+  EXPECT_EQ(parts, std::vector<ScenePart>{ScenePart::PlannedPoses});
+  parts.clear();
+  core::Pose X_WB = core::Pose::Identity();
+  X_WB.translation() = Eigen::Vector3d(1000, 0, 0);
+  model.setFrame("B", X_WB);
+  EXPECT_NE(std::find(parts.begin(), parts.end(), ScenePart::PlannedPoses), parts.end());
+  const auto points = model.pointsInWorld();
+  EXPECT_NE(std::find_if(points.begin(), points.end(), [](const Eigen::Vector3d& p) {
+              return p.isApprox(Eigen::Vector3d(1000, 0, 300));
+            }), points.end());
+  core::Pose bad = X;
+  bad(0, 3) = std::nan("");
+  EXPECT_THROW(model.setPlannedPoses({X, bad}), std::invalid_argument);
+  EXPECT_EQ(model.plannedPoses().size(), 2u);  // unchanged by the refused call
 }
 
 INSTANTIATE_TEST_SUITE_P(Sim, MultiPoseSeeds, ::testing::Values(1, 2, 3));
