@@ -19,6 +19,7 @@
 #include "pamc/ui/TeleopPanel.h"
 
 #include <QApplication>
+#include <QComboBox>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QLabel>
@@ -259,6 +260,46 @@ TEST(SceneModelPlannedPoses, StoresThePlanSignalsItAndFollowsTheBase) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Sim, MultiPoseSeeds, ::testing::Values(1, 2, 3));
+
+// A GRBM whose mount nobody knows: the wizard offers the tracker's bodies, and the base comes out
+// right with no mount to cross-check against.
+TEST_F(MultiPoseFlow, AGrbmOfUnknownMountIsCalibratedFromTheTrackersBodyList) {
+  // The fixture's studio is sim:// without a GRBM: reconnect both devices to one that has it.
+  const QString grbm = kFastSim + QStringLiteral("&seed=4&grbm=1");
+  click("trackerConnect");
+  click("robotConnect");
+  ASSERT_FALSE(studio->session()->hasTracker() || studio->session()->hasRobot());
+  studio->devicePanel()->setTrackerUri(grbm);
+  studio->devicePanel()->setRobotUri(grbm);
+  click("trackerConnect");
+  click("robotConnect");
+  ASSERT_TRUE(waitFor([&] {
+    const auto f = studio->session()->latestFrame();
+    return f && f->bodies.count("grbm") && studio->session()->latestRobotState();
+  }));
+  auto* bodies = child<QComboBox>(&window, "multiPoseBody");
+  ASSERT_TRUE(waitFor([&] { return bodies->findText(QStringLiteral("grbm")) >= 0; }, 3000));
+  EXPECT_LT(bodies->findText(QStringLiteral("reference")), 0);
+  bodies->setCurrentIndex(bodies->findText(QStringLiteral("grbm")));
+  panel->setPoseCount(8);
+  ASSERT_TRUE(panel->planPoses()) << panel->message().toStdString();
+  bool finished = false;
+  QObject::connect(panel, &MultiPosePanel::solved, [&] { finished = true; });
+  driveConfirmed();
+  ASSERT_TRUE(waitFor([&] { return finished; }, 90000)) << panel->message().toStdString();
+  EXPECT_FALSE(panel->samples().X_FTc.has_value());
+  const auto ml = panel->selectedResult();
+  ASSERT_TRUE(ml);
+  EXPECT_FALSE(ml->mount_check.has_value());
+  const auto truth = studio->session()->simulatedStudio(grbm)->withStudio([](devices::SimulatedStudio& s) { return s.truth(); });
+  const core::Deviation base = core::deviationBetween(ml->X_WB, truth.X_WB);
+  const core::Deviation mount = core::deviationBetween(ml->X_FM, truth.X_FM);
+  std::printf("grbm: ml X_WB vs truth dp %.3f mm, dtheta %.4f deg; X_FM vs truth %.3f mm, %.4f deg\n", base.position_mm,
+              base.rotation_rad * kDeg, mount.position_mm, mount.rotation_rad * kDeg);
+  EXPECT_LT(base.position_mm, 3.0);
+  EXPECT_LT(base.rotation_rad * kDeg, 0.2);
+  EXPECT_LT(mount.position_mm, 3.0);
+}
 
 TEST_F(MultiPoseFlow, StopMidDriveStopsTheRobotAtOnceAndDriveResumes) {
   panel->setPoseCount(6);

@@ -225,6 +225,18 @@ MultiPosePanel::MultiPosePanel(DeviceSession* session, CalibrationStore* store, 
               static_cast<int>(samples_.samples.size())));
     updateButtons();
   });
+  // The bodies the tracker knows, offered as marker bodies (the reference and the gripper are not
+  // on the flange).
+  connect(session_, &DeviceSession::updated, this, [this] {
+    const auto frame = session_->latestFrame();
+    if (!frame) return;
+    const core::StudioConfig config = config_();
+    for (const auto& [name, observation] : frame->bodies) {
+      if (name == config.reference_body || name == config.gripper_body) continue;
+      const QString text = QString::fromStdString(name);
+      if (body_->findText(text) < 0) body_->addItem(text);
+    }
+  });
   timer_->setInterval(20);
   connect(timer_, &QTimer::timeout, this, &MultiPosePanel::step);
 
