@@ -96,6 +96,14 @@ GovernorOutput SafetyGovernor::halt(const std::string& reason, bool send_stop) {
   return out;
 }
 
+GovernorOutput SafetyGovernor::externalFault(const std::string& reason) {
+  if (state_ == TeleopState::Engaged || state_ == TeleopState::Aligning || engage_pending_) return halt(reason, true);
+  GovernorOutput out;
+  out.state = state_;
+  out.halt_reason = halt_reason_;
+  return out;
+}
+
 std::optional<std::string> SafetyGovernor::robotFault(double t_s, const RobotFeedback& robot) const {
   if (!robot.connected) return std::string("robot connection lost");
   if (robot.error_code != 0)

@@ -3,6 +3,8 @@
 #include "pamc/core/kinematics/SerialChain.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <string>
 #include <utility>
 
 namespace pamc::devices {
@@ -12,6 +14,12 @@ core::SerialChain chainFor(const core::StudioConfig& config) {
   auto chain = core::robotModelByName(config.robot_model);
   if (!chain) throw std::invalid_argument("unknown robot model " + config.robot_model);
   return *chain;
+}
+
+std::string fixed(double value, int decimals) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
+  return text;
 }
 
 }  // namespace
@@ -160,6 +168,7 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   const double arrival_s = frame ? frame->second : 0.0;
   const double acquired_s = frame ? tracker_clock_.map(frame->first.t_s, arrival_s) : 0.0;
   bool relatched = false;
+  std::optional<std::string> reference_moved;
   if (frame) {
     // The gripper and the reference from the same frame only; a frame without both leaves the
     // last sighting to age. The reference's pose is the filtered one.
@@ -171,6 +180,11 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
     if (const BodyObservation* W = seen(config_.reference_body)) {
       const core::ReferenceFilter::Result reference = reference_filter_.update(f.t_s, W->X_KBody);
       relatched = reference.moved;
+      // W moved against the tracker: either the tracker was bumped or W itself was moved, and
+      // then X_WB no longer holds. Nothing may move on until the operator has looked.
+      if (relatched)
+        reference_moved = "reference W moved " + fixed(reference.moved_mm, 1) + " mm / " + fixed(reference.moved_deg, 2) +
+                          " deg against the tracker: re-engage, recalibrate if W itself was moved";
       const core::Pose X_WK = reference.X_KW.inverse();
       if (const BodyObservation* C = seen(config_.gripper_body))
         gripper_ = core::GripperInput{X_WK * C->X_KBody, arrival_s, f.t_s};
@@ -217,6 +231,12 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
   while (!pending_bodies_.empty() && now - pending_bodies_.front().first > config_.safety.max_data_age_ms * 1e-3)
     pending_bodies_.pop_front();
 
+  std::optional<HaltEvent> external_halt;
+  if (reference_moved) {
+    const core::GovernorOutput fault = governor_.externalFault(*reference_moved);
+    if (fault.send_stop) robot_->stopMotion(StopKind::Immediate);
+    if (fault.halted_this_cycle) external_halt = HaltEvent{now, fault.halt_reason};
+  }
   const core::GovernorOutput out = governor_.cycle(now, gripper_, feedback, X_WM, joints_at_frame);
   if (out.send_stop) robot_->stopMotion(StopKind::Immediate);
   bool streamed = false;
@@ -232,6 +252,7 @@ void TeleopLoop::cycle(const std::optional<std::pair<TrackerFrame, double>>& fra
 
   const double done = clock_->now();
   std::lock_guard lock(mutex_);
+  if (external_halt) halts_.push_back(*external_halt);
   if (out.halted_this_cycle) halts_.push_back({now, out.halt_reason});
   if (frame) {
     ++status_.frames;

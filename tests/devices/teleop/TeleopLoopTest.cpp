@@ -248,3 +248,38 @@ TEST(TeleopLoop, DriftWatchIgnoresLaggingRobotStatesButCatchesAMovedBase) {
   std::printf("drift halt %.0f ms after the displacement: %s\n", (drift->t_s - displaced_at) * 1e3, drift->reason.c_str());
   loop.stop();
 }
+
+// The reference W seen to move against the tracker (bumped tracker, or W itself moved, which
+// voids X_WB): teleoperation halts with the reason and the stop is sent; re-engaging works.
+TEST(TeleopLoop, AMovedReferenceHaltsUntilTheOperatorReengages) {
+  Rig rig = makeRig(GripperMotion::Circle);
+  rig.config.drift_body.reset();  // the reference filter alone must catch it
+  auto tracker = std::make_shared<DisplacingTracker>(rig.runner->tracker(), kReferenceBody);
+  TeleopLoop loop(tracker, rig.runner->robot(), rig.config, rig.X_WB);
+  loop.start();
+  runFor(0.3);
+  loop.arm();
+  loop.engage(core::TeleopMode::Relative, 1.0);
+  runFor(1.0);
+  ASSERT_EQ(loop.status().state, core::TeleopState::Engaged) << loop.status().halt_reason;
+  for (const HaltEvent& halt : loop.takeHalts()) ADD_FAILURE() << "halt at " << halt.t_s << ": " << halt.reason;
+
+  tracker->displace(core::makePose(Eigen::Matrix3d::Identity(), {5.0, 0.0, 0.0}));
+  const double displaced_at = SteadyClock().now();
+  std::optional<HaltEvent> moved;
+  while (!moved && SteadyClock().now() - displaced_at < 3.0) {
+    runFor(0.005);
+    for (const HaltEvent& halt : loop.takeHalts())
+      if (!moved) moved = halt;
+  }
+  ASSERT_TRUE(moved.has_value()) << "a moved reference was not caught";
+  EXPECT_NE(moved->reason.find("reference W moved 5.0 mm"), std::string::npos) << moved->reason;
+  EXPECT_EQ(loop.status().state, core::TeleopState::Halted);
+  EXPECT_EQ(loop.status().reference_relatches, 1u);
+
+  loop.arm();
+  loop.engage(core::TeleopMode::Relative, 1.0);
+  runFor(0.5);
+  EXPECT_EQ(loop.status().state, core::TeleopState::Engaged) << loop.status().halt_reason;
+  loop.stop();
+}

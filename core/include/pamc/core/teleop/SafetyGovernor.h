@@ -82,6 +82,9 @@ class SafetyGovernor {
   void confirmAlignment();  // aligned mode: accept the proposed slow alignment move
   // Emergency stop: from any state, the next cycle (and this call's return) sends the stop.
   GovernorOutput emergencyStop(double t_s);
+  // A fault seen outside the governor (the loop saw the reference W move): while teleoperation
+  // is active it halts with the reason and sends the stop; otherwise nothing changes.
+  GovernorOutput externalFault(const std::string& reason);
 
   // One cycle at time t_s. gripper: the newest gripper pose (nullopt when never seen); X_WM: a
   // tracked robot body, when the drift watch is on and it is seen; joints_at_frame: the robot's
