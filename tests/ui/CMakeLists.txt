@@ -15,7 +15,7 @@ pamc_add_test(pamc-ui-tests ui
     StudioFlowTest.cpp
     StudioScreenshotPagesTest.cpp
     StudioSettingsTest.cpp
-  LIBS pamc::ui Qt6::Test Qt6::Network)
+  LIBS pamc::ui Qt6::Test Qt6::Network Qt6::Charts)
 target_compile_definitions(pamc-ui-tests PRIVATE PAMC_STUDIO_EXE="$<TARGET_FILE:pamc-studio>")
 add_dependencies(pamc-ui-tests pamc-studio)
 

@@ -23,6 +23,8 @@
 #include <QDir>
 #include <QElapsedTimer>
 #include <QLabel>
+#include <QChart>
+#include <QLineSeries>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QTableWidget>
@@ -428,11 +430,30 @@ TEST_F(MultiPoseFlow, DeviationChartPlotsTheActiveCalibrationAgainstTheThreshold
   EXPECT_DOUBLE_EQ(chart->positionThresholdMm(), studio->config().safety.drift_position_mm);
   EXPECT_DOUBLE_EQ(chart->rotationThresholdDeg(), studio->config().safety.drift_rotation_deg);
 
+  auto series = [chart](const char* name) -> QLineSeries* {
+    for (QAbstractSeries* s : chart->chart()->series())
+      if (s->objectName() == QLatin1String(name)) return qobject_cast<QLineSeries*>(s);
+    return nullptr;
+  };
+  // The thresholds are drawn as lines at the configured values, across the whole time window.
+  for (const auto& [name, value] : {std::pair{"deviationPositionThreshold", chart->positionThresholdMm()},
+                                    std::pair{"deviationRotationThreshold", chart->rotationThresholdDeg()}}) {
+    QLineSeries* line = series(name);
+    ASSERT_NE(line, nullptr) << name;
+    ASSERT_EQ(line->count(), 2) << name;
+    EXPECT_DOUBLE_EQ(line->at(0).y(), value);
+    EXPECT_DOUBLE_EQ(line->at(1).y(), value);
+    EXPECT_GE(line->at(1).x() - line->at(0).x(), DeviationChart::kWindowS);
+    EXPECT_TRUE(line->isVisible());
+  }
   core::CalibrationResult right;
   right.method = "truth";
   right.X_WB = trueX_WB();
   studio->calibrations()->apply(right);
   ASSERT_TRUE(waitFor([&] { return chart->pointCount() >= 10; }, 5000)) << chart->statusText().toStdString();
+  QLineSeries* dp = series("deviationPosition");
+  ASSERT_NE(dp, nullptr);
+  EXPECT_EQ(dp->count(), chart->pointCount());
   // Coalesced: about 10 points a second, not one per tracker frame (150 Hz here).
   QElapsedTimer t;
   t.start();

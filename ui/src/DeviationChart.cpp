@@ -133,6 +133,7 @@ int DeviationChart::pointCount() const { return d->position->count(); }
 double DeviationChart::positionThresholdMm() const { return d->positionThreshold; }
 double DeviationChart::rotationThresholdDeg() const { return d->rotationThreshold; }
 QString DeviationChart::statusText() const { return status_->text(); }
+QChart* DeviationChart::chart() const { return d->chart; }
 
 void DeviationChart::setStatus(const QString& text, const char* colour) {
   status_->setStyleSheet(colour ? QStringLiteral("color: %1;").arg(QLatin1String(colour)) : QString());

@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 
+class QChart;
 class QLabel;
 class QTimer;
 
@@ -47,6 +48,9 @@ class DeviationChart : public QDockWidget {
   double positionThresholdMm() const;
   double rotationThresholdDeg() const;
   QString statusText() const;
+  // The chart drawn (Qt Charts): series "deviationPosition", "deviationRotation" and the threshold
+  // lines "deviationPositionThreshold", "deviationRotationThreshold" by object name.
+  QChart* chart() const;
   // Takes one point now (the timer does it every kIntervalMs).
   void sample();
   void clear();
