@@ -48,7 +48,8 @@ struct DeviationChart::Impl {
     time->setRange(t0, std::max(t0 + kWindowS, now));
     positionLimit->replace({QPointF(t0, positionThreshold), QPointF(t0 + kWindowS * 2, positionThreshold)});
     rotationLimit->replace({QPointF(t0, rotationThreshold), QPointF(t0 + kWindowS * 2, rotationThreshold)});
-    double top = positionThreshold * 1.5, topDeg = rotationThreshold * 1.5;
+    // The two threshold lines at different heights (2/3 and 2/5 of the plot), so both stay visible.
+    double top = positionThreshold * 1.5, topDeg = rotationThreshold * 2.5;
     for (const QPointF& p : position->points()) top = std::max(top, p.y() * 1.1);
     for (const QPointF& p : rotation->points()) topDeg = std::max(topDeg, p.y() * 1.1);
     mm->setRange(0.0, top);
