@@ -32,6 +32,8 @@
 #include <QTest>
 #include <QTimer>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,26 +44,13 @@
 namespace pamc::ui {
 namespace {
 
+using namespace pamc::ui::test_support;
+
 constexpr double kDeg = 180.0 / std::numbers::pi;
 // The simulated studio at 4x real time with a 150 Hz tracker, so a drive takes seconds.
 const QString kFastSim = QStringLiteral("sim://?speed=4&rate=150&occlusions=0");
 
-bool waitFor(const std::function<bool()>& condition, int timeoutMs = 10000) {
-  QElapsedTimer timer;
-  timer.start();
-  while (!condition()) {
-    if (timer.elapsed() > timeoutMs) return false;
-    QTest::qWait(10);
-  }
-  return true;
-}
 
-template <typename T>
-T* child(QObject* parent, const char* name) {
-  T* found = parent->findChild<T*>(QString::fromLatin1(name));
-  EXPECT_NE(found, nullptr) << name;
-  return found;
-}
 
 // Answers the next modal question with the given button, as an operator would.
 void answerNextQuestion(QMessageBox::StandardButton button, bool* asked) {

@@ -8,30 +8,14 @@
 #include <QProcessEnvironment>
 #include <QTemporaryDir>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 namespace {
 
-struct StudioRun {
-  int exitCode = -1;
-  std::string output;
-};
+using namespace pamc::ui::test_support;
 
-// Settings and calibration history in a temporary folder, never the user's.
-StudioRun runStudio(const QStringList& arguments) {
-  static QTemporaryDir home;
-  QProcess studio;
-  studio.setProcessChannelMode(QProcess::MergedChannels);
-  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-  env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
-  env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
-  studio.setProcessEnvironment(env);
-  studio.start(QStringLiteral(PAMC_STUDIO_EXE), arguments);
-  EXPECT_TRUE(studio.waitForStarted(10000)) << studio.errorString().toStdString();
-  EXPECT_TRUE(studio.waitForFinished(30000)) << "pamc-studio did not exit";
-  EXPECT_EQ(studio.exitStatus(), QProcess::NormalExit);
-  return {studio.exitCode(), studio.readAll().toStdString()};
-}
 
 TEST(StudioCommandLine, RefusesUnknownOptionsAndArguments) {
   StudioRun run = runStudio({QStringLiteral("--no-such-option")});

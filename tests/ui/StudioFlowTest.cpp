@@ -28,6 +28,8 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -36,25 +38,11 @@
 namespace pamc::ui {
 namespace {
 
+using namespace pamc::ui::test_support;
+
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-// Runs the event loop until the condition holds or the time is up.
-bool waitFor(const std::function<bool()>& condition, int timeoutMs = 10000) {
-  QElapsedTimer timer;
-  timer.start();
-  while (!condition()) {
-    if (timer.elapsed() > timeoutMs) return false;
-    QTest::qWait(10);
-  }
-  return true;
-}
 
-template <typename T>
-T* child(QObject* parent, const char* name) {
-  T* found = parent->findChild<T*>(QString::fromLatin1(name));
-  EXPECT_NE(found, nullptr) << name;
-  return found;
-}
 
 struct StudioFixture : ::testing::Test {
   QTemporaryDir history;

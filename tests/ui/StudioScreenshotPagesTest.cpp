@@ -9,34 +9,16 @@
 #include <QProcessEnvironment>
 #include <QTemporaryDir>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 namespace {
 
+using namespace pamc::ui::test_support;
+
 const QString kFastSim = QStringLiteral("sim://?speed=4&rate=150&occlusions=0");
 
-struct StudioRun {
-  int exitCode = -1;
-  std::string output;
-};
-
-StudioRun runStudio(const QStringList& arguments, int timeoutMs = 60000) {
-  static QTemporaryDir home;
-  QProcess studio;
-  studio.setProcessChannelMode(QProcess::MergedChannels);
-  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-  env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
-  env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
-  studio.setProcessEnvironment(env);
-  studio.start(QStringLiteral(PAMC_STUDIO_EXE), arguments);
-  EXPECT_TRUE(studio.waitForStarted(10000)) << studio.errorString().toStdString();
-  if (!studio.waitForFinished(timeoutMs)) {
-    studio.kill();
-    studio.waitForFinished(5000);
-    ADD_FAILURE() << "pamc-studio did not exit";
-  }
-  return {studio.exitCode(), studio.readAll().toStdString()};
-}
 
 TEST(StudioScreenshotPages, UnknownPagesAndAPageWithoutAFileAreRefused) {
   QTemporaryDir dir;

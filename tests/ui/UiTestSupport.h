@@ -1,0 +1,66 @@
+#pragma once
+// What the studio's widget and command-line tests share: waiting on the event loop for a
+// condition, finding a named child widget, and running pamc-studio (PAMC_STUDIO_EXE) as a
+// process with its settings and history in a temporary folder, never the user's.
+
+#include <QElapsedTimer>
+#include <QObject>
+#include <QProcess>
+#include <QProcessEnvironment>
+#include <QStringList>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+namespace pamc::ui::test_support {
+
+// Runs the event loop until the condition holds (true) or the time is up (false).
+inline bool waitFor(const std::function<bool()>& condition, int timeoutMs = 10000) {
+  QElapsedTimer timer;
+  timer.start();
+  while (!condition()) {
+    if (timer.elapsed() > timeoutMs) return false;
+    QTest::qWait(10);
+  }
+  return true;
+}
+
+// The child named `name` (a test failure when there is none).
+template <typename T>
+T* child(QObject* parent, const char* name) {
+  T* found = parent->findChild<T*>(QString::fromLatin1(name));
+  EXPECT_NE(found, nullptr) << name;
+  return found;
+}
+
+struct StudioRun {
+  int exitCode = -1;
+  std::string output;  // stdout and stderr
+};
+
+// pamc-studio with these arguments; a test failure when it does not exit within timeoutMs
+// (it is then killed) or crashes.
+inline StudioRun runStudio(const QStringList& arguments, int timeoutMs = 60000) {
+  static QTemporaryDir home;
+  QProcess studio;
+  studio.setProcessChannelMode(QProcess::MergedChannels);
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert(QStringLiteral("XDG_CONFIG_HOME"), home.filePath(QStringLiteral("config")));
+  env.insert(QStringLiteral("XDG_DATA_HOME"), home.filePath(QStringLiteral("data")));
+  studio.setProcessEnvironment(env);
+  studio.start(QStringLiteral(PAMC_STUDIO_EXE), arguments);
+  EXPECT_TRUE(studio.waitForStarted(10000)) << studio.errorString().toStdString();
+  if (!studio.waitForFinished(timeoutMs)) {
+    studio.kill();
+    studio.waitForFinished(5000);
+    ADD_FAILURE() << "pamc-studio did not exit within " << timeoutMs << " ms";
+  }
+  EXPECT_EQ(studio.exitStatus(), QProcess::NormalExit);
+  return {studio.exitCode(), studio.readAll().toStdString()};
+}
+
+}  // namespace pamc::ui::test_support
