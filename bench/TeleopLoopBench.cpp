@@ -116,7 +116,7 @@ void BM_TeleopPipeline(benchmark::State& state) {
   const double session_s = envSeconds("PAMC_TELEOP_SESSION_S", 60.0);
   const double sample_s = envSeconds("PAMC_TELEOP_RSS_SAMPLE_S", 10.0);
   for (auto _ : state) {
-    devices::StudioConfig scene;
+    devices::SimulatedStudioConfig scene;
     scene.gripper_motion = GripperMotion::Circle;
     scene.tracker.occlusions_per_s = 0.0;
     scene.tracker.glitches_per_s = 0.0;

@@ -44,7 +44,7 @@ struct HumanErrorModel {
 };
 
 struct ExperimentScenario {
-  devices::StudioConfig config;
+  devices::SimulatedStudioConfig config;
   // Postures per multi-pose calibration: up to 3, random postures spread over the joints as an
   // operator might pick them (the paper used 2); more, planned by the PosePlanner (well spread).
   std::vector<int> posture_counts;

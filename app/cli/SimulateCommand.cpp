@@ -21,7 +21,7 @@ int runSimulate(const std::vector<std::string>& args) {
   if (!options.positional().empty()) throw UsageError("simulate: unexpected argument " + options.positional().front());
   const std::string scenario = options.required("--scenario");
   const std::string out = options.required("--out");
-  devices::StudioConfig config;
+  devices::SimulatedStudioConfig config;
   const auto nonNegative = [&](const char* option, double fallback) {
     const auto word = options.value(option);
     if (!word) return fallback;

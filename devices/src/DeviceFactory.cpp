@@ -22,9 +22,9 @@ void rejectUnknownOptions(const DeviceUri& uri, std::initializer_list<const char
   }
 }
 
-StudioConfig studioConfigFrom(const DeviceUri& uri) {
+SimulatedStudioConfig studioConfigFrom(const DeviceUri& uri) {
   rejectUnknownOptions(uri, {"seed", "rate", "motion", "grbm", "speed", "noise_mm", "noise_deg", "occlusions", "glitches"});
-  StudioConfig config;
+  SimulatedStudioConfig config;
   if (const auto seed = uri.number("seed")) {
     if (*seed < 0 || *seed != std::floor(*seed)) throw core::InputError(uri.text + ": seed must be a whole number >= 0");
     config.seed = static_cast<std::uint64_t>(*seed);
@@ -142,7 +142,7 @@ DeviceContext::~DeviceContext() = default;
 
 std::shared_ptr<SimulatedStudioRunner> DeviceContext::simulatedStudio(const DeviceUri& uri) {
   if (!studio_) {
-    const StudioConfig config = studioConfigFrom(uri);
+    const SimulatedStudioConfig config = studioConfigFrom(uri);
     const double speed = uri.number("speed").value_or(1.0);
     if (speed <= 0.0 || speed > 1000.0) throw core::InputError(uri.text + ": speed must be in (0, 1000]");
     studio_ = std::make_shared<SimulatedStudioRunner>(config, speed);

@@ -31,7 +31,7 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
 
 // Records 0.5 s of a moving simulated studio; returns what was recorded.
 Session recordStudio(const std::filesystem::path& path) {
-  StudioConfig config;
+  SimulatedStudioConfig config;
   config.tracker.occlusions_per_s = 4.0;
   SimulatedStudio studio(config);
   SessionRecorder recorder(path);
@@ -185,7 +185,7 @@ TEST(Session, StopInterruptsAReplay) {
 // The decorators record everything the device delivers, flushed, while it runs.
 TEST(Session, RecordingDecoratorsWriteWhatTheDevicesDeliver) {
   const auto path = tempFile("decorated.jsonl");
-  auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{}, 5.0);
+  auto runner = std::make_shared<SimulatedStudioRunner>(SimulatedStudioConfig{}, 5.0);
   auto recorder = std::make_shared<SessionRecorder>(path);
   auto tracker = recordingTracker(runner->tracker(), recorder);
   auto robot = recordingRobot(runner->robot(), recorder);

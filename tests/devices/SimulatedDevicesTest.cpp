@@ -26,7 +26,7 @@ bool waitFor(Pred pred, std::chrono::milliseconds timeout) {
 }  // namespace
 
 TEST(SimulatedDevices, TrackerAndRobotShareOneStudio) {
-  auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{}, 5.0);
+  auto runner = std::make_shared<SimulatedStudioRunner>(SimulatedStudioConfig{}, 5.0);
   auto tracker = runner->tracker();
   auto robot = runner->robot();
   std::mutex mutex;
@@ -97,7 +97,7 @@ TEST(SimulatedDevices, TrackerAndRobotShareOneStudio) {
 }
 
 TEST(SimulatedDevices, RestartsAfterStop) {
-  auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{}, 10.0);
+  auto runner = std::make_shared<SimulatedStudioRunner>(SimulatedStudioConfig{}, 10.0);
   auto tracker = runner->tracker();
   for (int round = 0; round < 3; ++round) {
     std::atomic<int> n{0};

@@ -12,8 +12,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-StudioConfig quietConfig() {
-  StudioConfig c;
+SimulatedStudioConfig quietConfig() {
+  SimulatedStudioConfig c;
   c.tracker.occlusions_per_s = 0.0;
   c.tracker.glitches_per_s = 0.0;
   return c;
@@ -31,7 +31,7 @@ std::vector<TrackerFrame> run(SimulatedStudio& studio, double seconds, double dt
 }  // namespace
 
 TEST(SimulatedStudio, SameSeedSameEverything) {
-  StudioConfig config;
+  SimulatedStudioConfig config;
   config.tracker.occlusions_per_s = 5.0;
   config.tracker.glitches_per_s = 5.0;
   config.gripper_motion = GripperMotion::Jerky;
@@ -61,7 +61,7 @@ TEST(SimulatedStudio, SameSeedSameEverything) {
 }
 
 TEST(SimulatedStudio, TrackerRateAndLatency) {
-  StudioConfig config = quietConfig();
+  SimulatedStudioConfig config = quietConfig();
   config.tracker.latency_s = 0.02;
   SimulatedStudio studio(config);
   studio.step(0.015);
@@ -79,7 +79,7 @@ TEST(SimulatedStudio, TrackerRateAndLatency) {
 
 // Without noise, the tracker sees exactly the truth: X_WTc = X_WB * X_BF(q) * X_FTc.
 TEST(SimulatedStudio, NoiseFreeTrackerMatchesTheChain) {
-  StudioConfig config = quietConfig();
+  SimulatedStudioConfig config = quietConfig();
   config.tracker.noise_mm = 0.0;
   config.tracker.noise_rad = 0.0;
   config.grbm_mounted = true;
@@ -125,7 +125,7 @@ TEST(SimulatedStudio, NoiseHasTheConfiguredSpread) {
 }
 
 TEST(SimulatedStudio, OcclusionsComeInRuns) {
-  StudioConfig config = quietConfig();
+  SimulatedStudioConfig config = quietConfig();
   config.tracker.occlusions_per_s = 2.0;
   config.tracker.occlusion_mean_s = 0.1;
   SimulatedStudio studio(config);
@@ -150,7 +150,7 @@ TEST(SimulatedStudio, OcclusionsComeInRuns) {
 }
 
 TEST(SimulatedStudio, GlitchesAreRareAndLarge) {
-  StudioConfig config = quietConfig();
+  SimulatedStudioConfig config = quietConfig();
   config.tracker.glitches_per_s = 1.0;
   SimulatedStudio studio(config);
   const core::Pose X_true = studio.trueBodiesInCamera().at(kCrbmBody);
@@ -233,7 +233,7 @@ TEST(SimulatedStudio, RefusesBadCommandsLikeTheController) {
 }
 
 TEST(SimulatedStudio, EncoderNoiseOnReportedJoints) {
-  StudioConfig config = quietConfig();
+  SimulatedStudioConfig config = quietConfig();
   config.robot.encoder_noise_rad = 0.01 * kDeg;
   SimulatedStudio studio(config);
   double sum2 = 0.0;

@@ -63,13 +63,13 @@ std::vector<core::JointVector> spreadPostures(const core::SerialChain& arm, cons
 
 std::span<const std::string_view> scenarioNames() { return kNames; }
 
-ScenarioCapture simulateScenario(std::string_view name, const StudioConfig& base_config, int count) {
+ScenarioCapture simulateScenario(std::string_view name, const SimulatedStudioConfig& base_config, int count) {
   if (count < 0) throw core::InputError("simulate: count must be >= 1, got " + std::to_string(count));
   bool known = false;
   for (auto n : kNames) known = known || n == name;
   if (!known) throw core::InputError("simulate: unknown scenario \"" + std::string(name) +
                                      "\" (pamc, multi-pose, single-axis, small-rotation)");
-  StudioConfig config = base_config;
+  SimulatedStudioConfig config = base_config;
   config.grbm_mounted = name != "pamc";
   SimulatedStudio studio(config);
   const core::SerialChain& arm = studio.robotModel();

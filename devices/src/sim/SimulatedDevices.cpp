@@ -80,7 +80,7 @@ class SimulatedRobot final : public Robot {
   std::string last_error_;
 };
 
-SimulatedStudioRunner::SimulatedStudioRunner(StudioConfig config, double time_scale, double robot_state_rate_hz)
+SimulatedStudioRunner::SimulatedStudioRunner(SimulatedStudioConfig config, double time_scale, double robot_state_rate_hz)
     : studio_(std::move(config)),
       time_scale_(time_scale > 0.0 ? time_scale : 1.0),
       robot_period_s_(1.0 / (robot_state_rate_hz > 0.0 ? robot_state_rate_hz : 100.0)) {}

@@ -31,7 +31,7 @@ core::SerialChain modelNamed(const std::string& name) {
 
 }  // namespace
 
-StudioConfig::StudioConfig()
+SimulatedStudioConfig::SimulatedStudioConfig()
     : X_KW(poseOf({1.9, 0.3, -0.2}, {100.0, -50.0, 1900.0})),
       X_WB(poseOf({1.5 * kDeg, 0.0, 35.0 * kDeg}, {650.0, 420.0, -300.0})),
       X_FTc_design(core::makePose(Eigen::Matrix3d::Identity(), {0.0, 100.0, -3.5})),
@@ -39,7 +39,7 @@ StudioConfig::StudioConfig()
       X_FM(poseOf({0.3, -0.2, 0.9}, {30.0, -80.0, 45.0})),
       X_WC_home(X_WB * poseOf({0.0, 0.0, 0.0}, {400.0, -300.0, 200.0})) {}
 
-SimulatedStudio::SimulatedStudio(StudioConfig config)
+SimulatedStudio::SimulatedStudio(SimulatedStudioConfig config)
     : config_(std::move(config)),
       chain_(modelNamed(config_.robot.model)),
       script_(config_.X_WC_home, config_.gripper_motion, config_.seed),

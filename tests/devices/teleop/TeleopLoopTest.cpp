@@ -28,7 +28,7 @@ struct Rig {
 // A quiet studio (no occlusions, no glitches) unless a test asks for faults; the loop is given
 // the true base pose and mounts as its calibration.
 Rig makeRig(GripperMotion motion, bool faults = false) {
-  devices::StudioConfig scene;
+  devices::SimulatedStudioConfig scene;
   scene.gripper_motion = motion;
   if (!faults) {
     scene.tracker.occlusions_per_s = 0.0;

@@ -93,7 +93,7 @@ core::Pose operatorMotion(Kind kind, const core::Pose& X_WC0, double t, std::mt1
 }
 
 Outcome runScenario(Kind kind, std::uint64_t seed) {
-  devices::StudioConfig scene;
+  devices::SimulatedStudioConfig scene;
   scene.seed = seed;
   scene.tracker.occlusions_per_s = 0.0;
   scene.tracker.glitches_per_s = kind == Kind::Glitches ? 20.0 : 0.0;

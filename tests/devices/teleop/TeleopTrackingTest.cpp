@@ -41,7 +41,7 @@ struct Tracking {
 
 Tracking track(const Conditioning& c) {
   constexpr double kDt = 1.0 / 300.0;
-  devices::StudioConfig scene;
+  devices::SimulatedStudioConfig scene;
   scene.tracker.occlusions_per_s = 0.0;
   scene.tracker.glitches_per_s = 0.0;
   if (!c.noise) {

@@ -1,7 +1,7 @@
 #pragma once
 // Calibration captures taken in the simulated studio, with the truth they should recover: what
 // `pamc-cli simulate` writes and what end-to-end tests calibrate. Each scenario drives a
-// SimulatedStudio synchronously (deterministic for a given StudioConfig::seed):
+// SimulatedStudio synchronously (deterministic for a given SimulatedStudioConfig::seed):
 //   pamc            the robot holds one posture, `count` tracker frames of the CRBM (default 30);
 //                   body_in_flange is the CRBM's design mount, as an operator would enter it
 //   multi-pose      a GRBM on the flange (mount unknown), `count` postures (default 15) spread
@@ -31,7 +31,7 @@ std::span<const std::string_view> scenarioNames();
 // Throws core::InputError for an unknown scenario or a count below 1; std::runtime_error when
 // the studio never shows the needed bodies (all frames occluded for 10 simulated seconds).
 // count 0 picks the scenario's default.
-ScenarioCapture simulateScenario(std::string_view name, const StudioConfig& config, int count = 0);
+ScenarioCapture simulateScenario(std::string_view name, const SimulatedStudioConfig& config, int count = 0);
 
 // The steps the scenarios are made of, for drivers of their own (pamc-cli experiment).
 // Moves the robot to q at half speed and waits until it has settled (std::logic_error if the

@@ -3,7 +3,7 @@
 // what sim:// opens, so the app and pamc-cli run with no hardware. The tracker and the robot
 // that one runner hands out observe the same scene.
 //
-//   auto runner = std::make_shared<SimulatedStudioRunner>(StudioConfig{});
+//   auto runner = std::make_shared<SimulatedStudioRunner>(SimulatedStudioConfig{});
 //   std::shared_ptr<Tracker> tracker = runner->tracker();
 //   std::shared_ptr<Robot> robot = runner->robot();
 //   tracker->start([](const TrackerFrame& f) { ... });   // called on the runner's thread
@@ -29,7 +29,7 @@ namespace pamc::devices {
 
 class SimulatedStudioRunner : public std::enable_shared_from_this<SimulatedStudioRunner> {
  public:
-  explicit SimulatedStudioRunner(StudioConfig config = {}, double time_scale = 1.0,
+  explicit SimulatedStudioRunner(SimulatedStudioConfig config = {}, double time_scale = 1.0,
                                  double robot_state_rate_hz = 100.0);
   ~SimulatedStudioRunner();
   SimulatedStudioRunner(const SimulatedStudioRunner&) = delete;

@@ -12,7 +12,7 @@
 // planned move arriving together; accelerations are not modelled) and reports with encoder noise.
 //
 // Deterministic and single-threaded: nothing happens until step(dt) advances simulated time, and
-// every random draw comes from generators seeded by StudioConfig::seed. SimulatedStudioRunner
+// every random draw comes from generators seeded by SimulatedStudioConfig::seed. SimulatedStudioRunner
 // (SimulatedDevices.h) drives one on a thread behind the Tracker and Robot interfaces.
 // Threading: not thread-safe; one thread at a time.
 
@@ -56,7 +56,7 @@ struct SimulatedRobotConfig {
   std::vector<double> initial_joints_rad;      // empty: a comfortable posture
 };
 
-struct StudioConfig {
+struct SimulatedStudioConfig {
   std::uint64_t seed = 1;
   // Scene truth. The base pose and the CRBM error are drawn from the seed around these.
   core::Pose X_KW;                 // reference body in the camera
@@ -74,7 +74,7 @@ struct StudioConfig {
   SimulatedTrackerConfig tracker;
   SimulatedRobotConfig robot;
 
-  StudioConfig();  // the defaults described above
+  SimulatedStudioConfig();  // the defaults described above
 };
 
 // What the software is not supposed to know, for tests and scenario files.
@@ -84,9 +84,9 @@ struct StudioTruth {
 
 class SimulatedStudio {
  public:
-  explicit SimulatedStudio(StudioConfig config = {});
+  explicit SimulatedStudio(SimulatedStudioConfig config = {});
 
-  const StudioConfig& config() const { return config_; }
+  const SimulatedStudioConfig& config() const { return config_; }
   const StudioTruth& truth() const { return truth_; }
   const core::SerialChain& robotModel() const { return chain_; }
   double time() const { return t_; }
@@ -128,7 +128,7 @@ class SimulatedStudio {
   void acquireFrame(double t);
   std::optional<std::string> checkTarget(const std::vector<double>& joints_rad) const;
 
-  StudioConfig config_;
+  SimulatedStudioConfig config_;
   StudioTruth truth_;
   core::SerialChain chain_;
   GripperScript script_;
