@@ -59,6 +59,18 @@ TEST_F(CliContract, HelpListsTheCommandsAndExitsZero) {
   EXPECT_EQ(runCli("frobnicate").exit_code, 2);
 }
 
+// The README quotes the help text whole (issue: "pamc-cli --help text that matches the README").
+TEST_F(CliContract, TheReadmeQuotesTheHelpTextAsItIs) {
+  const std::string readme = slurp(fs::path(PAMC_SOURCE_DIR) / "README.md");
+  const std::string intro = "`pamc-cli --help` prints:\n\n```\n";
+  const auto start = readme.find(intro);
+  ASSERT_NE(start, std::string::npos) << "README.md has no quoted help text";
+  const auto begin = start + intro.size();
+  const auto end = readme.find("```", begin);
+  ASSERT_NE(end, std::string::npos);
+  EXPECT_EQ(readme.substr(begin, end - begin), runCli("--help").out);
+}
+
 TEST_F(CliContract, CalibratePamcWritesTheResultToStdoutAndOutput) {
   const fs::path output = dir_ / "result.json";
   const CliRun run = runCli("calibrate --method pamc --input " + samples_.string() + " --output " + output.string());
