@@ -41,13 +41,13 @@ struct RunRecord {
   std::string source;                       // the file it came from, if any
 };
 
-// A run with a result. Postures: `postures` when given (> 0); otherwise, for the multi-pose
-// methods, every sample of the file (samples_used + outliers), since each is one posture.
+// A run with a result. Postures: `postures` when given (> 0), else the result's own `postures`;
+// for older multi-pose results without it, every sample (samples_used + outliers).
 RunRecord runFromResult(CalibrationResult result, int postures = 0, std::string source = {});
 
 // pamc-run-failure/1 <-> RunRecord (outcome refused or failed).
 nlohmann::json failureToJson(const RunRecord& run);
-// A pamc-result/1 (optional extra key "postures") or a pamc-run-failure/1 document.
+// A pamc-result/1 or a pamc-run-failure/1 document.
 RunRecord runFromJson(const nlohmann::json& doc, const std::string& source);
 RunRecord readRun(const std::filesystem::path& path);
 
