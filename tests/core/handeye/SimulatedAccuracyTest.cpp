@@ -114,6 +114,21 @@ const Benchmark& benchmark() {
   return result;
 }
 
+// 50 draws of every solver take over a minute per test process in a Debug build under the
+// sanitizers; the statistics are judged in the Release run, and the same code paths run under
+// the sanitizers in the other hand-eye tests.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kUnderSanitizer = true;
+#else
+constexpr bool kUnderSanitizer = false;
+#endif
+
+struct SimulatedAccuracy : ::testing::Test {
+  void SetUp() override {
+    if (kUnderSanitizer) GTEST_SKIP() << "statistics judged in the Release run";
+  }
+};
+
 double bestClosedForm(const std::map<std::string, Errors>& errors, bool position) {
   double best = 1e300;
   for (ClosedFormSolver s : kSolvers) {
@@ -123,7 +138,7 @@ double bestClosedForm(const std::map<std::string, Errors>& errors, bool position
   return best;
 }
 
-TEST(SimulatedAccuracy, OptimumIsWhatTheIssueExpects) {
+TEST_F(SimulatedAccuracy, OptimumIsWhatTheIssueExpects) {
   const Errors& opt = benchmark().clean.at("optimum");
   // "near 0.1 mm and 0.012 deg" on this scene.
   EXPECT_GT(opt.rmsPosition(), 0.05);
@@ -131,7 +146,7 @@ TEST(SimulatedAccuracy, OptimumIsWhatTheIssueExpects) {
   EXPECT_LT(opt.rmsRotation() / kDeg, 0.02);
 }
 
-TEST(SimulatedAccuracy, MlIsWithinTenPercentOfTheOptimum) {
+TEST_F(SimulatedAccuracy, MlIsWithinTenPercentOfTheOptimum) {
   const Benchmark& b = benchmark();
   const Errors &ml = b.clean.at("ml"), &opt = b.clean.at("optimum");
   EXPECT_LE(ml.rmsPosition(), 1.10 * opt.rmsPosition());
@@ -143,7 +158,7 @@ TEST(SimulatedAccuracy, MlIsWithinTenPercentOfTheOptimum) {
 // The issue asks for 1.5 times lower than the best closed form. The closed forms take the base
 // rotation from the relative rotations alone; ml also uses what the positions, spread over the
 // workspace, say about it, which is why the gap grows with the spread of the postures.
-TEST(SimulatedAccuracy, MlIsMuchBetterThanEveryClosedForm) {
+TEST_F(SimulatedAccuracy, MlIsMuchBetterThanEveryClosedForm) {
   const Benchmark& b = benchmark();
   const Errors& ml = b.clean.at("ml");
   for (ClosedFormSolver s : kSolvers) {
@@ -156,7 +171,7 @@ TEST(SimulatedAccuracy, MlIsMuchBetterThanEveryClosedForm) {
               best_r / ml.rmsRotation());
 }
 
-TEST(SimulatedAccuracy, EveryClosedFormIsWithinFourTimesTheOptimum) {
+TEST_F(SimulatedAccuracy, EveryClosedFormIsWithinFourTimesTheOptimum) {
   const Benchmark& b = benchmark();
   const Errors& opt = b.clean.at("optimum");
   for (ClosedFormSolver s : kSolvers) {
@@ -168,7 +183,7 @@ TEST(SimulatedAccuracy, EveryClosedFormIsWithinFourTimesTheOptimum) {
   }
 }
 
-TEST(SimulatedAccuracy, MlWithTwoGlitchesStaysWithinOneAndAHalfTimesItsCleanError) {
+TEST_F(SimulatedAccuracy, MlWithTwoGlitchesStaysWithinOneAndAHalfTimesItsCleanError) {
   const Benchmark& b = benchmark();
   EXPECT_LE(b.glitch.at("ml").rmsPosition(), 1.5 * b.clean.at("ml").rmsPosition());
   EXPECT_LE(b.glitch.at("ml").rmsRotation(), 1.5 * b.clean.at("ml").rmsRotation());
@@ -178,7 +193,7 @@ TEST(SimulatedAccuracy, MlWithTwoGlitchesStaysWithinOneAndAHalfTimesItsCleanErro
               b.glitch.at("ml").rmsRotation() / b.clean.at("ml").rmsRotation(), b.glitches_caught, kDraws);
 }
 
-TEST(SimulatedAccuracy, MlUncertaintyIsHonest) {
+TEST_F(SimulatedAccuracy, MlUncertaintyIsHonest) {
   const Benchmark& b = benchmark();
   EXPECT_GE(b.within3_position, static_cast<int>(std::ceil(0.95 * kDraws)));
   EXPECT_GE(b.within3_rotation, static_cast<int>(std::ceil(0.95 * kDraws)));
@@ -200,7 +215,7 @@ namespace {
 
 // The closed forms' uncertainty is a 5-fold grouped jackknife: few degrees of freedom, so it is
 // checked more loosely than ml's (and reported).
-TEST(SimulatedAccuracy, ClosedFormJackknifeUncertaintyIsRoughlyHonest) {
+TEST_F(SimulatedAccuracy, ClosedFormJackknifeUncertaintyIsRoughlyHonest) {
   for (const auto& [name, ratios] : benchmark().closed_form_ratio) {
     std::vector<double> r = ratios;
     std::sort(r.begin(), r.end());
