@@ -214,6 +214,9 @@ TEST(TeleopLoop, AnOccludedGripperHaltsAndTheReasonIsPublished) {
 // 2 deg still does, within 0.4 s (the 0.2 s average of the watchdog, plus up to 60 ms waiting for
 // the robot state after the frame).
 TEST(TeleopLoop, DriftWatchIgnoresLaggingRobotStatesButCatchesAMovedBase) {
+  // Moving at the speed caps with states held back 60 ms needs the loop in real time; under the
+  // sanitizers it is not (the pairing itself is JointHistory's unit test, run there too).
+  if (!kRealTime) GTEST_SKIP() << "needs real time";
   Rig rig = makeRig(GripperMotion::FastSweep);
   rig.config.safety.drift_position_mm = core::SafetyLimits{}.drift_position_mm;
   rig.config.safety.drift_rotation_deg = core::SafetyLimits{}.drift_rotation_deg;
@@ -273,7 +276,10 @@ TEST(TeleopLoop, AMovedReferenceHaltsUntilTheOperatorReengages) {
       if (!moved) moved = halt;
   }
   ASSERT_TRUE(moved.has_value()) << "a moved reference was not caught";
-  EXPECT_NE(moved->reason.find("reference W moved 5.0 mm"), std::string::npos) << moved->reason;
+  double moved_mm = 0.0;
+  ASSERT_EQ(std::sscanf(moved->reason.c_str(), "reference W moved %lf mm", &moved_mm), 1) << moved->reason;
+  EXPECT_NEAR(moved_mm, 5.0, 0.5) << moved->reason;  // the step, seen against the average W
+  EXPECT_NE(moved->reason.find("recalibrate if W itself was moved"), std::string::npos) << moved->reason;
   EXPECT_EQ(loop.status().state, core::TeleopState::Halted);
   EXPECT_EQ(loop.status().reference_relatches, 1u);
 
