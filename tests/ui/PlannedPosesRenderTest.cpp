@@ -7,6 +7,8 @@
 
 #include <QTest>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,11 +17,7 @@
 namespace pamc::ui {
 namespace {
 
-core::Pose translation(double x, double y, double z) {
-  core::Pose X = core::Pose::Identity();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
+using test_support::translation;
 
 bool nearColour(const QImage& image, QPointF p, const QColor& colour, int radius, int tolerance) {
   const int cx = static_cast<int>(std::lround(p.x())), cy = static_cast<int>(std::lround(p.y()));

@@ -3,6 +3,8 @@
 
 #include <QSignalSpy>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,11 +13,7 @@
 namespace pamc::ui {
 namespace {
 
-core::Pose translation(double x, double y, double z) {
-  core::Pose X = core::Pose::Identity();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
+using test_support::translation;
 
 std::vector<ScenePart> partsOf(const QSignalSpy& spy) {
   std::vector<ScenePart> parts;

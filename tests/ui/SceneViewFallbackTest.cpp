@@ -8,16 +8,14 @@
 #include <QTableWidget>
 #include <QTest>
 
+#include "UiTestSupport.h"
+
 #include <gtest/gtest.h>
 
 namespace pamc::ui {
 namespace {
 
-core::Pose translation(double x, double y, double z) {
-  core::Pose X = core::Pose::Identity();
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
+using test_support::translation;
 
 QString cell(const QTableWidget* table, int row, int column) {
   const QTableWidgetItem* item = table->item(row, column);

@@ -1,7 +1,10 @@
 #pragma once
 // What the studio's widget and command-line tests share: waiting on the event loop for a
 // condition, finding a named child widget, and running pamc-studio (PAMC_STUDIO_EXE) as a
-// process with its settings and history in a temporary folder, never the user's.
+// process with its settings and history in a temporary folder, never the user's; and a pure
+// translation pose for scene tests.
+
+#include "pamc/core/Geometry.h"
 
 #include <QElapsedTimer>
 #include <QObject>
@@ -35,6 +38,11 @@ T* child(QObject* parent, const char* name) {
   T* found = parent->findChild<T*>(QString::fromLatin1(name));
   EXPECT_NE(found, nullptr) << name;
   return found;
+}
+
+// X with the identity rotation at (x, y, z) mm.
+inline core::Pose translation(double x, double y, double z) {
+  return core::makePose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, y, z));
 }
 
 struct StudioRun {
