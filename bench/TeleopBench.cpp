@@ -11,9 +11,12 @@
 // <= 0.3). On a machine loaded by other processes a steady-clock p99 measures preemption (a
 // few ms) for any call long enough to be preempted in over 1% of its runs, which flatters the
 // ratio; compare median_us with kdl_lma_p50_us there, and take ratio_p99 from a quiet machine.
+// The same percentiles of each call's thread CPU time (cpu_p99_us, kdl_lma_cpu_p99_us,
+// ratio_cpu_p99) leave preemption out and stay meaningful on a loaded machine.
 #include "pamc/core/teleop/SafetyGovernor.h"
 
 #include "Percentile.h"
+#include "ThreadCpuClock.h"
 #ifdef PAMC_HAVE_KDL
 #include "KdlLma.h"
 #endif
@@ -27,6 +30,7 @@
 
 using namespace pamc::core;
 using pamc::bench::percentile;
+using pamc::bench::threadCpuMicroseconds;
 
 namespace {
 
@@ -50,13 +54,15 @@ void BM_GovernorCycle(benchmark::State& state) {
 #ifdef PAMC_HAVE_KDL
   pamc::bench::KdlLma kdl(rm65b());
   JointVector q_kdl = q, kdl_answer(6);
-  std::vector<double> kdl_us;
+  std::vector<double> kdl_us, kdl_cpu_us;
   kdl_us.reserve(1 << 20);
+  kdl_cpu_us.reserve(1 << 20);
   std::size_t kdl_solved = 0;
 #endif
   double t = 0.0;
-  std::vector<double> times_us;
+  std::vector<double> times_us, cpu_us;
   times_us.reserve(1 << 20);
+  cpu_us.reserve(1 << 20);
   std::size_t streamed = 0;
   for (auto _ : state) {
     t += 1.0 / 300.0;
@@ -64,9 +70,11 @@ void BM_GovernorCycle(benchmark::State& state) {
     X_WC.translation() += Eigen::Vector3d(60 * std::sin(0.6 * t), 30 * std::sin(1.2 * t), 20 * std::cos(0.6 * t));
     robot.last_ack_t_s = t;
     governor.refreshDeadman(t);  // the operator holds engage (the GUI's heartbeat)
+    const double cpu_start = threadCpuMicroseconds();
     const auto start = Clock::now();
     const GovernorOutput out = governor.cycle(t, GripperInput{X_WC, t}, robot);
     times_us.push_back(microseconds(Clock::now() - start));
+    cpu_us.push_back(threadCpuMicroseconds() - cpu_start);
     if (out.joints) {
       robot.joints = *out.joints;
       ++streamed;
@@ -75,9 +83,11 @@ void BM_GovernorCycle(benchmark::State& state) {
 #ifdef PAMC_HAVE_KDL
     if (governor.mapping().engaged()) {
       const Pose X_BF_target = governor.mapping().command(X_WC);
+      const double kdl_cpu_start = threadCpuMicroseconds();
       const auto kdl_start = Clock::now();
       const bool ok = kdl.solve(X_BF_target, q_kdl, kdl_answer);
       kdl_us.push_back(microseconds(Clock::now() - kdl_start));
+      kdl_cpu_us.push_back(threadCpuMicroseconds() - kdl_cpu_start);
       if (ok) {
         q_kdl = kdl_answer;
         ++kdl_solved;
@@ -89,12 +99,17 @@ void BM_GovernorCycle(benchmark::State& state) {
   state.counters["median_us"] = percentile(times_us, 0.5);
   const double p99 = percentile(times_us, 0.99);
   state.counters["p99_us"] = p99;
+  const double cpu_p99 = percentile(cpu_us, 0.99);
+  state.counters["cpu_p99_us"] = cpu_p99;
 #ifdef PAMC_HAVE_KDL
   const double kdl_p99 = percentile(kdl_us, 0.99);
   state.counters["kdl_lma_p99_us"] = kdl_p99;
   state.counters["kdl_lma_success"] = kdl_us.empty() ? 0.0 : static_cast<double>(kdl_solved) / static_cast<double>(kdl_us.size());
   if (kdl_p99 > 0.0) state.counters["ratio_p99"] = p99 / kdl_p99;
   state.counters["kdl_lma_p50_us"] = percentile(kdl_us, 0.5);
+  const double kdl_cpu_p99 = percentile(kdl_cpu_us, 0.99);
+  state.counters["kdl_lma_cpu_p99_us"] = kdl_cpu_p99;
+  if (kdl_cpu_p99 > 0.0) state.counters["ratio_cpu_p99"] = cpu_p99 / kdl_cpu_p99;
 #else
   state.SetLabel("built without KDL: no kdl_lma_p99_us / ratio_p99");
 #endif

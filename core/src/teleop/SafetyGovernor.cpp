@@ -221,11 +221,15 @@ SafetyGovernor::Caps SafetyGovernor::caps(double speed_fraction) const {
 }
 
 SafetyGovernor::Step SafetyGovernor::propose(const JointVector& q, const JointVector& v) const {
-  const Pose X_BF = chain_.forward(q);
-  return Step{q, v, X_BF, X_BF * X_FT_, collision_.clearance(q)};
+  return propose(q, v, chain_.conditionNumber(q));
 }
 
-std::optional<std::string> SafetyGovernor::limitCrossed(const JointVector& q, const Pose& X_BF) const {
+SafetyGovernor::Step SafetyGovernor::propose(const JointVector& q, const JointVector& v, double condition) const {
+  const Pose X_BF = chain_.forward(q);
+  return Step{q, v, X_BF, X_BF * X_FT_, collision_.clearance(q), condition};
+}
+
+std::optional<std::string> SafetyGovernor::limitCrossed(const JointVector& q, const Pose& X_BF, double condition) const {
   const double margin = limits_.joint_limit_margin_deg * kRadPerDeg;
   for (int j = 0; j < chain_.dof(); ++j) {
     const DhJoint& joint = chain_.joints()[j];
@@ -238,9 +242,8 @@ std::optional<std::string> SafetyGovernor::limitCrossed(const JointVector& q, co
   std::string clamped;
   if ((clampToWorkspace(X_BF, clamped).translation() - X_BF.translation()).norm() > 1e-9)
     return std::string("the camera or flange would leave the workspace box or come too near the floor");
-  const double k = chain_.conditionNumber(q);
-  if (k >= limits_.singularity_stop_condition && k > condition_cmd_)
-    return format("near a singular posture (condition %.0f, stop at %.0f): move away", k,
+  if (condition >= limits_.singularity_stop_condition && condition > condition_cmd_)
+    return format("near a singular posture (condition %.0f, stop at %.0f): move away", condition,
                   limits_.singularity_stop_condition);
   return std::nullopt;
 }
@@ -248,7 +251,7 @@ std::optional<std::string> SafetyGovernor::limitCrossed(const JointVector& q, co
 std::optional<std::string> SafetyGovernor::verify(const Step& step, double dt, const Caps& caps) const {
   if (!step.q.allFinite() || !step.v.allFinite()) return std::string("non-finite joint target");
   if (const auto outside = chain_.limitViolation(step.q)) return *outside;
-  if (const auto crossed = limitCrossed(step.q, step.X_BF)) return crossed;
+  if (const auto crossed = limitCrossed(step.q, step.X_BF, step.condition)) return crossed;
   constexpr double kSlack = 1e-9;  // rounding only
   for (int j = 0; j < chain_.dof(); ++j)
     if (std::abs(step.v[j]) > caps.joint_speed_rad_s[j] * (1 + kSlack))
@@ -302,7 +305,7 @@ GovernorOutput SafetyGovernor::stream(double t_s, const Step& step, std::string 
   out.usage.joint_speed = step.v.cwiseAbs().cwiseQuotient(full.joint_speed_rad_s).maxCoeff();
   out.usage.max_joint_speed_deg_s = step.v.cwiseAbs().maxCoeff() * kDegPerRad;
   camera_speed_mm_s_ = out.usage.linear_speed * full.linear_mm_s;
-  condition_cmd_ = chain_.conditionNumber(step.q);
+  condition_cmd_ = step.condition;
   out.usage.condition_number = condition_cmd_;
   q_cmd_ = step.q;
   v_cmd_ = step.v;
@@ -323,7 +326,8 @@ GovernorOutput SafetyGovernor::stopHere(double t_s, const std::string& notice) {
   const double dt = std::max(t_s - t_cmd_, 1e-9);
   const bool abrupt = v_cmd_.cwiseAbs().maxCoeff() > caps(1.0).joint_acceleration_rad_s2 * dt * (1 + 1e-9);
   const JointVector q = *q_cmd_;
-  GovernorOutput out = stream(t_s, Step{q, JointVector::Zero(chain_.dof()), X_BF_cmd_, X_BT_cmd_, clearance_cmd_}, notice);
+  GovernorOutput out =
+      stream(t_s, Step{q, JointVector::Zero(chain_.dof()), X_BF_cmd_, X_BT_cmd_, clearance_cmd_, condition_cmd_}, notice);
   out.send_slow_stop = abrupt;
   return out;
 }
@@ -351,12 +355,12 @@ GovernorOutput SafetyGovernor::limitMotion(double t_s, const Pose& X_BF_target, 
   if (!ik.ok()) return hold(t_s, "target held: " + ik.message);
   const JointVector& q_ik = ik.joints;
   const JointVector& q_prev = *q_cmd_;
-  if (const auto crossed = limitCrossed(q_ik, X_BF_safe)) return hold(t_s, "target held: " + *crossed);
+  const double k_target = chain_.conditionNumber(q_ik);
+  if (const auto crossed = limitCrossed(q_ik, X_BF_safe, k_target)) return hold(t_s, "target held: " + *crossed);
 
   // Singularity: stop before it, slow down on the way, always allow moving away.
   const Caps cap = caps(speed_fraction);
   double scale = 1.0;
-  const double k_target = chain_.conditionNumber(q_ik);
   if (k_target > condition_cmd_ && k_target > limits_.singularity_slowdown_condition) {
     scale = (limits_.singularity_stop_condition - k_target) /
             (limits_.singularity_stop_condition - limits_.singularity_slowdown_condition);
@@ -368,13 +372,16 @@ GovernorOutput SafetyGovernor::limitMotion(double t_s, const Pose& X_BF_target, 
   for (int j = 0; j < chain_.dof(); ++j)
     if (std::abs(v_wanted[j]) * scale > cap.joint_speed_rad_s[j]) scale = cap.joint_speed_rad_s[j] / std::abs(v_wanted[j]);
   JointVector v = v_wanted * scale;
-  Step step = propose(q_prev + v * dt, v);
+  // Unscaled, the step is the IK answer itself, whose condition is known.
+  Step step = scale == 1.0 ? propose(q_ik, v, k_target) : propose(q_prev + v * dt, v);
   for (int attempt = 0; attempt < 8; ++attempt) {
     // The acceleration cap on the change of velocity, direction of the change kept.
     const JointVector dv = v - v_cmd_;
     const double dv_peak = dv.cwiseAbs().maxCoeff();
-    if (dv_peak > cap.joint_acceleration_rad_s2 * dt) v = v_cmd_ + dv * (cap.joint_acceleration_rad_s2 * dt / dv_peak);
-    step = propose(q_prev + v * dt, v);
+    if (dv_peak > cap.joint_acceleration_rad_s2 * dt) {
+      v = v_cmd_ + dv * (cap.joint_acceleration_rad_s2 * dt / dv_peak);
+      step = propose(q_prev + v * dt, v);
+    }
     // The Cartesian caps, and the approach to an obstacle: the distance may close no faster
     // than the camera's cap times the share of the slow-down band still left.
     const double linear = (step.X_BT.translation() - X_BT_cmd_.translation()).norm() / dt;
@@ -392,6 +399,7 @@ GovernorOutput SafetyGovernor::limitMotion(double t_s, const Pose& X_BF_target, 
     if (over <= 1.0) break;
     if (!std::isfinite(over)) return hold(t_s, "held at the minimum clearance: " + step.clearance.between);
     v *= 0.999 / over;
+    step = propose(q_prev + v * dt, v);
   }
   if (const auto broken = verify(step, dt, cap)) return hold(t_s, "held: " + *broken);
   return stream(t_s, step, notice);

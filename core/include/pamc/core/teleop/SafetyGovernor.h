@@ -135,6 +135,7 @@ class SafetyGovernor {
     JointVector q, v;
     Pose X_BF, X_BT;
     Clearance clearance;
+    double condition = 0.0;  // of the Jacobian at q
   };
 
   // Stage 1: the reason teleoperation must halt (robot fault, stale data), or nullopt.
@@ -148,11 +149,13 @@ class SafetyGovernor {
   GovernorOutput limitMotion(double t_s, const Pose& X_BF_target, double speed_fraction);
   Caps caps(double speed_fraction) const;
   Step propose(const JointVector& q, const JointVector& v) const;
+  Step propose(const JointVector& q, const JointVector& v, double condition) const;  // condition of q known
   // The first cap or limit the step breaks, or nullopt: joint limits and their margins, the
   // workspace box and floor, singular postures, joint speed and acceleration, the camera's
   // linear and angular speed, and the collision model's clearance.
   std::optional<std::string> verify(const Step& step, double dt, const Caps& caps) const;
-  std::optional<std::string> limitCrossed(const JointVector& q, const Pose& X_BF) const;
+  // Joint-limit margins, workspace and floor, singular postures (condition: of q's Jacobian).
+  std::optional<std::string> limitCrossed(const JointVector& q, const Pose& X_BF, double condition) const;
   Pose clampToWorkspace(const Pose& X_BF, std::string& notice) const;
   GovernorOutput hold(double t_s, const std::string& notice);
   GovernorOutput stopHere(double t_s, const std::string& notice);
