@@ -31,4 +31,9 @@ inline constexpr bool kRealTime = !kSanitizedBuild;
 // A time limit (any unit) as the tests hold it in this build: the real one unless sanitized.
 constexpr double timeLimit(double real_limit) { return real_limit * kTimeSlack; }
 
+// For a deadline that must stay well inside the window the test watches (a 150 ms dead-man
+// judged over a 1 s stall), an added margin instead of a factor: the scheduling delay a
+// sanitized build adds to one cycle, and none in the plain build.
+inline constexpr double kSchedulingSlackS = kSanitizedBuild ? 0.25 : 0.0;
+
 }  // namespace pamc::testing

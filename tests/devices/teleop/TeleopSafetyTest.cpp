@@ -7,6 +7,7 @@
 #include "pamc/devices/sim/SimulatedDevices.h"
 
 #include "DeadmanHolder.h"
+#include "TestTiming.h"
 
 #include <gtest/gtest.h>
 
@@ -20,12 +21,6 @@ using namespace pamc;
 using namespace pamc::devices;
 
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr double kSchedulingSlackS = 0.25;  // sanitized builds run several times slower
-#else
-constexpr double kSchedulingSlackS = 0.0;
-#endif
 
 void runFor(double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
 double now() { return SteadyClock().now(); }
@@ -204,7 +199,7 @@ TEST(TeleopSafety, AStalledOperatorThreadReleasesWithinTheDeadmanTimeout) {
     if (c.kind == RecordingRobot::Command::SlowStop && c.t_s > stalled_at) slow_stop = true;
   }
   EXPECT_GT(last_stream, stalled_at - 0.1) << "it was streaming before the stall";
-  EXPECT_LE(last_stream, stalled_at + timeout_s + stream_period_s + kSchedulingSlackS)
+  EXPECT_LE(last_stream, stalled_at + timeout_s + stream_period_s + pamc::testing::kSchedulingSlackS)
       << "streamed " << (last_stream - stalled_at) * 1e3 << " ms into the stall";
   EXPECT_TRUE(slow_stop) << "the moving arm was told to stop";
   EXPECT_EQ(loop.status().state, core::TeleopState::Armed);
