@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "JointSamples.h"
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -18,23 +20,10 @@ using namespace pamc::core;
 
 namespace {
 
+using pamc::testing::degrees;
+using pamc::testing::randomJoints;
+
 constexpr double kPi = std::numbers::pi;
-
-JointVector deg(std::initializer_list<double> values) {
-  JointVector q(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double v : values) q[i++] = v * kRadPerDeg;
-  return q;
-}
-
-JointVector randomJoints(const SerialChain& chain, std::mt19937_64& rng) {
-  JointVector q(chain.dof());
-  for (int i = 0; i < chain.dof(); ++i) {
-    const DhJoint& j = chain.joints()[static_cast<std::size_t>(i)];
-    q[i] = std::uniform_real_distribution<double>(j.min_rad, j.max_rad)(rng);
-  }
-  return q;
-}
 
 double positionError(const Pose& a, const Pose& b) { return (a.translation() - b.translation()).norm(); }
 double rotationError(const Pose& a, const Pose& b) { return rotationAngle(a.linear().transpose() * b.linear()); }
@@ -198,15 +187,15 @@ TEST(AnalyticIk, ConfigurationOfMatchesItsGeometricDefinition) {
 TEST(AnalyticIk, TheWorkingPostureReadsAsFrontUpNotFlipped) {
   const auto ik = Rm65AnalyticIk::forChain(rm65b());
   ASSERT_TRUE(ik);
-  const ArmConfiguration c = ik->configurationOf(deg({0, 20, 70, 0, 60, 0}));
+  const ArmConfiguration c = ik->configurationOf(degrees({0, 20, 70, 0, 60, 0}));
   EXPECT_EQ(c.describe(), "shoulder front, elbow up, wrist not flipped");
-  EXPECT_EQ(ik->configurationOf(deg({0, 20, 70, 0, -60, 0})).describe(), "shoulder front, elbow up, wrist flipped");
+  EXPECT_EQ(ik->configurationOf(degrees({0, 20, 70, 0, -60, 0})).describe(), "shoulder front, elbow up, wrist flipped");
 }
 
 TEST(AnalyticIk, MultiTurnJ6AppearsOnceAtTheAngleNearestZero) {
   const SerialChain arm = rm65b();
   const auto ik = Rm65AnalyticIk::forChain(arm);
-  const JointVector q = deg({10, 30, 60, 20, 50, 300});
+  const JointVector q = degrees({10, 30, 60, 20, 50, 300});
   const auto solutions = ik->solveAll(arm.forward(q));
   int own = 0;
   for (const AnalyticIkSolution& s : solutions) {
@@ -230,7 +219,7 @@ TEST(AnalyticIk, UnreachableTargetHasNoSolutionAndAReason) {
   const Pose far = makePose(Eigen::Matrix3d::Identity(), {900, 0, 300});
   EXPECT_TRUE(ik->solveAll(far).empty());
   EXPECT_NE(ik->unreachableReason(far).find("beyond the 466 mm"), std::string::npos) << ik->unreachableReason(far);
-  const IkResult r = ContinuousIk(arm).solve(far, deg({0, 20, 70, 0, 60, 0}));
+  const IkResult r = ContinuousIk(arm).solve(far, degrees({0, 20, 70, 0, 60, 0}));
   EXPECT_EQ(r.status, IkStatus::Unreachable);
   EXPECT_NE(r.message.find("wrist centre"), std::string::npos) << r.message;
 }
@@ -301,7 +290,7 @@ TEST(ContinuousIk, HoldsWithConfigurationChangeWhenThePathCrossesTheJ1Axis) {
   const SerialChain arm = rm65b();
   const ContinuousIk solver(arm);
   const auto ik = Rm65AnalyticIk::forChain(arm);
-  JointVector q = deg({0, 30, 60, 0, 90, 0});
+  JointVector q = degrees({0, 30, 60, 0, 90, 0});
   const Pose start = arm.forward(q);
   const ArmConfiguration configuration = ik->configurationOf(q);
   const Eigen::Vector3d wrist = start.translation() - 144.0 * start.linear().col(2);
@@ -336,8 +325,8 @@ TEST(ContinuousIk, HoldsWithConfigurationChangeWhenTheWristWouldFlip) {
   // label that pose needs J4 and J6 turned half a turn; the continuous answer is the other label.
   const SerialChain arm = rm65b();
   const ContinuousIk solver(arm);
-  const JointVector seed = deg({10, 20, 70, 30, 40, 20});
-  const Pose target = arm.forward(deg({10, 20, 70, 30, -40, 20}));
+  const JointVector seed = degrees({10, 20, 70, 30, 40, 20});
+  const Pose target = arm.forward(degrees({10, 20, 70, 30, -40, 20}));
   const IkResult r = solver.solve(target, seed);
   EXPECT_EQ(r.status, IkStatus::ConfigurationChange);
   EXPECT_NE(r.message.find("wrist flipped"), std::string::npos) << r.message;
@@ -389,15 +378,15 @@ TEST(ContinuousIk, NeverAnswersInAnotherConfiguration) {
 TEST(ContinuousIk, J6NeverUnwindsAFullTurnAtItsLimit) {
   const SerialChain arm = rm65b();
   const ContinuousIk solver(arm);
-  const JointVector seed = deg({10, 20, 70, 30, 40, 358});
+  const JointVector seed = degrees({10, 20, 70, 30, 40, 358});
   // 2 deg further than the seed: J6 at 360 + 0.5 is beyond the limit; within the limits the
   // same flange pose needs J6 = 0.5 deg, a full turn back.
-  const IkResult r = solver.solve(arm.forward(deg({10, 20, 70, 30, 40, 0.5})), seed);
+  const IkResult r = solver.solve(arm.forward(degrees({10, 20, 70, 30, 40, 0.5})), seed);
   EXPECT_NE(r.status, IkStatus::Success);
   EXPECT_NE(r.message.find("J6 would be at 360.5"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("unwind a full turn"), std::string::npos) << r.message;
   // A step within the limit is fine and stays near the seed.
-  const IkResult ok = solver.solve(arm.forward(deg({10, 20, 70, 30, 40, 359.5})), seed);
+  const IkResult ok = solver.solve(arm.forward(degrees({10, 20, 70, 30, 40, 359.5})), seed);
   ASSERT_TRUE(ok.ok()) << ok.message;
   EXPECT_NEAR(ok.joints[5], 359.5 * kRadPerDeg, 1e-9);
 }
@@ -409,7 +398,7 @@ TEST(ContinuousIk, J4AndJ6StayContinuousThroughTheWristSingularity) {
   const SerialChain arm = rm65b();
   const ContinuousIk solver(arm);
   const auto ik = Rm65AnalyticIk::forChain(arm);
-  JointVector q = deg({15, 25, 65, 40, 3, -30});
+  JointVector q = degrees({15, 25, 65, 40, 3, -30});
   for (int k = 0; k <= 60; ++k) {
     JointVector q_true = q;
     q_true[4] = (3.0 - 0.1 * k) * kRadPerDeg;
@@ -428,7 +417,7 @@ TEST(ContinuousIk, NearSingularPosturesKeepJ4AndJ6AtTheSeed) {
   const SerialChain arm = rm65b();
   const ContinuousIk solver(arm);
   for (double j5 : {1e-3, 1e-6, 1e-9, 1e-12, 0.0, -1e-12, -1e-7}) {
-    JointVector q = deg({-20, 35, 50, 70, 0, 120});
+    JointVector q = degrees({-20, 35, 50, 70, 0, 120});
     q[4] = j5;
     const Pose target = arm.forward(q);
     const IkResult r = solver.solve(target, q);
@@ -460,7 +449,7 @@ TEST(ContinuousIk, Rm75FollowsASmoothPathContinuously) {
   const SerialChain arm = rm75b();
   const ContinuousIk solver(arm);
   ASSERT_FALSE(solver.closedForm());
-  const JointVector q0 = deg({10, 30, -20, 70, 15, 40, 0});
+  const JointVector q0 = degrees({10, 30, -20, 70, 15, 40, 0});
   JointVector q = q0;
   double worst_step = 0.0;
   for (int k = 1; k <= 600; ++k) {
@@ -484,10 +473,10 @@ TEST(ContinuousIk, Rm75RefusesAJumpBeyondTheBound) {
   ContinuousIkOptions options;
   options.max_joint_step_rad = 5.0 * kRadPerDeg;
   const ContinuousIk solver(arm, options);
-  const JointVector seed = deg({10, 30, -20, 70, 15, 40, 0});
-  const IkResult near = solver.solve(arm.forward(deg({11, 31, -19, 71, 16, 41, 1})), seed);
+  const JointVector seed = degrees({10, 30, -20, 70, 15, 40, 0});
+  const IkResult near = solver.solve(arm.forward(degrees({11, 31, -19, 71, 16, 41, 1})), seed);
   EXPECT_TRUE(near.ok()) << near.message;
-  const IkResult far = solver.solve(arm.forward(deg({40, 60, -20, 30, 15, 40, 0})), seed);
+  const IkResult far = solver.solve(arm.forward(degrees({40, 60, -20, 30, 15, 40, 0})), seed);
   EXPECT_EQ(far.status, IkStatus::ConfigurationChange);
   EXPECT_NE(far.message.find("more than the 5 deg"), std::string::npos) << far.message;
   EXPECT_EQ(far.joints, seed);
@@ -509,8 +498,8 @@ TEST(ContinuousIk, CopiesSolveAlike) {
   ContinuousIk b = a;
   ContinuousIk c(rm75b());
   c = a;
-  const JointVector seed = deg({0, 20, 70, 0, 60, 0});
-  const Pose target = rm65b().forward(deg({1, 21, 69, 1, 59, 1}));
+  const JointVector seed = degrees({0, 20, 70, 0, 60, 0});
+  const Pose target = rm65b().forward(degrees({1, 21, 69, 1, 59, 1}));
   EXPECT_EQ(a.solve(target, seed).joints, b.solve(target, seed).joints);
   EXPECT_EQ(a.solve(target, seed).joints, c.solve(target, seed).joints);
   EXPECT_TRUE(c.closedForm());

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "JointSamples.h"
+
 #include <numbers>
 #include <random>
 #include "pamc/core/Units.h"
@@ -12,15 +14,8 @@ using namespace pamc::core;
 
 namespace {
 
+using pamc::testing::randomJoints;
 
-JointVector randomJoints(const SerialChain& chain, std::mt19937_64& rng) {
-  JointVector q(chain.dof());
-  for (int i = 0; i < chain.dof(); ++i) {
-    const DhJoint& j = chain.joints()[static_cast<std::size_t>(i)];
-    q[i] = std::uniform_real_distribution<double>(j.min_rad, j.max_rad)(rng);
-  }
-  return q;
-}
 
 struct RoundTrip {
   int solved = 0;

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "JointSamples.h"
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -17,22 +19,8 @@ using namespace pamc::core;
 
 namespace {
 
-
-JointVector deg(std::initializer_list<double> values) {
-  JointVector q(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double v : values) q[i++] = v * kRadPerDeg;
-  return q;
-}
-
-JointVector randomJoints(const SerialChain& chain, std::mt19937_64& rng) {
-  JointVector q(chain.dof());
-  for (int i = 0; i < chain.dof(); ++i) {
-    const DhJoint& j = chain.joints()[static_cast<std::size_t>(i)];
-    q[i] = std::uniform_real_distribution<double>(j.min_rad, j.max_rad)(rng);
-  }
-  return q;
-}
+using pamc::testing::degrees;
+using pamc::testing::randomJoints;
 
 void expectPose(const Pose& X, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   EXPECT_LT((X.linear() - R).cwiseAbs().maxCoeff(), 1e-12) << X.matrix();
@@ -59,14 +47,14 @@ TEST(SerialChain, Rm65ElbowBentNinetyDegrees) {
   R.col(0) = Eigen::Vector3d(0, 0, -1);
   R.col(1) = Eigen::Vector3d(0, -1, 0);
   R.col(2) = Eigen::Vector3d(-1, 0, 0);
-  expectPose(arm.forward(deg({0, 0, 90, 0, 0, 0})), R, {-354.0, 0.0, 496.5});
+  expectPose(arm.forward(degrees({0, 0, 90, 0, 0, 0})), R, {-354.0, 0.0, 496.5});
 }
 
 // J1 turns the whole arm about the base z axis.
 TEST(SerialChain, Rm65BaseJointRotatesAboutBaseZ) {
   const SerialChain arm = rm65b();
-  const Pose bent = arm.forward(deg({0, 0, 90, 0, 0, 0}));
-  const Pose turned = arm.forward(deg({90, 0, 90, 0, 0, 0}));
+  const Pose bent = arm.forward(degrees({0, 0, 90, 0, 0, 0}));
+  const Pose turned = arm.forward(degrees({90, 0, 90, 0, 0, 0}));
   const Pose Rz90 = makePose(Eigen::AngleAxisd(90 * kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
                              Eigen::Vector3d::Zero());
   expectPose(turned, (Rz90 * bent).linear(), {0.0, -354.0, 496.5});
@@ -76,7 +64,7 @@ TEST(SerialChain, Rm65BaseJointRotatesAboutBaseZ) {
 // the straight 610 mm arm lies horizontal along -x at the shoulder height 240.5 mm.
 TEST(SerialChain, Rm65ShoulderNinetyDegreesLaysTheArmFlat) {
   const SerialChain arm = rm65b();
-  const Pose X = arm.forward(deg({0, 90, 0, 0, 0, 0}));
+  const Pose X = arm.forward(degrees({0, 90, 0, 0, 0, 0}));
   EXPECT_LT((X.translation() - Eigen::Vector3d(-610.0, 0.0, 240.5)).norm(), 1e-9) << X.matrix();
   EXPECT_LT((X.linear().col(2) - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-12) << X.matrix();
 }
@@ -98,8 +86,8 @@ TEST(SerialChain, Rm65LimitsAndSpeedsAsInDevicesMd) {
     EXPECT_NEAR(arm.joints()[i].max_speed_rad_s, speeds[i] * kRadPerDeg, 1e-12);
   }
   EXPECT_DOUBLE_EQ(arm.reachMm(), 610.0);
-  EXPECT_FALSE(arm.limitViolation(deg({0, 0, 135, 0, 0, 0})));
-  const auto violation = arm.limitViolation(deg({0, 0, 136, 0, 0, 0}));
+  EXPECT_FALSE(arm.limitViolation(degrees({0, 0, 135, 0, 0, 0})));
+  const auto violation = arm.limitViolation(degrees({0, 0, 136, 0, 0, 0}));
   ASSERT_TRUE(violation);
   EXPECT_NE(violation->find("J3"), std::string::npos) << *violation;
   EXPECT_THROW(arm.forward(JointVector::Zero(5)), InputError);
@@ -134,12 +122,12 @@ TEST(SerialChain, JacobianMatchesFiniteDifferences) {
 
 TEST(SerialChain, ManipulabilityVanishesAtTheSingularities) {
   const SerialChain arm = rm65b();
-  const JointVector good = deg({10, 20, 60, 30, 45, 0});
+  const JointVector good = degrees({10, 20, 60, 30, 45, 0});
   EXPECT_GT(arm.manipulability(good), 1e-3);
   EXPECT_LT(arm.conditionNumber(good), 100.0);
   EXPECT_GE(arm.conditionNumber(good), 1.0);
   // Elbow (q3 = 0, the all-zero posture) and wrist (q5 = 0) singularities of devices.md.
-  for (const JointVector& singular : {JointVector(JointVector::Zero(6)), deg({10, 20, 60, 30, 0, 0})}) {
+  for (const JointVector& singular : {JointVector(JointVector::Zero(6)), degrees({10, 20, 60, 30, 0, 0})}) {
     EXPECT_LT(arm.manipulability(singular), 1e-6 * arm.manipulability(good));
     EXPECT_GT(arm.conditionNumber(singular), 1e8);
   }

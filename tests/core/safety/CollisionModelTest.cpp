@@ -9,18 +9,15 @@
 
 #include <gtest/gtest.h>
 
+#include "JointSamples.h"
+
 #include <cmath>
 
 using namespace pamc::core;
 
 namespace {
 
-JointVector degrees(std::initializer_list<double> values) {
-  JointVector q(static_cast<Eigen::Index>(values.size()));
-  Eigen::Index i = 0;
-  for (double v : values) q[i++] = v * kRadPerDeg;
-  return q;
-}
+using pamc::testing::degrees;
 
 const Capsule& capsuleNamed(const std::vector<Capsule>& capsules, const std::string& name) {
   for (const Capsule& c : capsules)

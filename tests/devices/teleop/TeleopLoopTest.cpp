@@ -6,6 +6,7 @@
 #include "pamc/core/Deviation.h"
 #include "pamc/devices/sim/SimulatedDevices.h"
 
+#include "TeleopRig.h"
 #include "TestTiming.h"
 
 #include <gtest/gtest.h>
@@ -26,29 +27,11 @@ using namespace pamc::devices;
 
 namespace {
 
-struct Rig {
-  std::shared_ptr<SimulatedStudioRunner> runner;
-  core::StudioConfig config;
-  core::Pose X_WB;
-};
+using Rig = pamc::testing::TeleopRig;
 
-// A quiet studio (no occlusions, no glitches) unless a test asks for faults; the loop is given
-// the true base pose and mounts as its calibration.
+// A quiet studio unless a test asks for faults, watched for drift on the CRBM.
 Rig makeRig(GripperMotion motion, bool faults = false) {
-  devices::SimulatedStudioConfig scene;
-  scene.gripper_motion = motion;
-  if (!faults) {
-    scene.tracker.occlusions_per_s = 0.0;
-    scene.tracker.glitches_per_s = 0.0;
-  }
-  Rig rig;
-  rig.runner = std::make_shared<SimulatedStudioRunner>(scene);
-  const StudioTruth truth = rig.runner->withStudio([](SimulatedStudio& s) { return s.truth(); });
-  rig.X_WB = truth.X_WB;
-  rig.config.X_FT = truth.X_FT;
-  rig.config.X_FTc = truth.X_FTc;
-  rig.config.reference_body = kReferenceBody;
-  rig.config.gripper_body = kGripperBody;
+  Rig rig = pamc::testing::makeTeleopRig(motion, faults);
   rig.config.drift_body = kCrbmBody;
   // These tests run in real time: the real time limits, widened only in a sanitized build
   // (TestTiming.h), where the loop runs several times slower. The drift watch's timing allowance

@@ -7,6 +7,7 @@
 #include "pamc/devices/sim/SimulatedDevices.h"
 
 #include "DeadmanHolder.h"
+#include "TeleopRig.h"
 #include "TestTiming.h"
 
 #include <gtest/gtest.h>
@@ -25,27 +26,16 @@ namespace {
 void runFor(double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }
 double now() { return SteadyClock().now(); }
 
-struct Rig {
-  std::shared_ptr<SimulatedStudioRunner> runner;
-  core::StudioConfig config;
-  core::Pose X_WB;
-};
+using Rig = pamc::testing::TeleopRig;
 
 Rig makeRig(GripperMotion motion = GripperMotion::Circle) {
-  SimulatedStudioConfig scene;
-  scene.gripper_motion = motion;
-  scene.tracker.occlusions_per_s = 0.0;
-  scene.tracker.glitches_per_s = 0.0;
-  Rig rig;
-  rig.runner = std::make_shared<SimulatedStudioRunner>(scene);
-  const StudioTruth truth = rig.runner->withStudio([](SimulatedStudio& s) { return s.truth(); });
-  rig.X_WB = truth.X_WB;
-  rig.config.X_FT = truth.X_FT;
-  rig.config.X_FTc = truth.X_FTc;
-  rig.config.reference_body = kReferenceBody;
-  rig.config.gripper_body = kGripperBody;
+  Rig rig = pamc::testing::makeTeleopRig(motion);
   rig.config.drift_body.reset();
-  rig.config.safety.max_data_age_ms = 300.0;       // real time on a shared machine
+  // These tests judge the dead-man, the stop and the frame handling, with the dead-man at its
+  // real timeout. The data-age and acknowledgement halts are not under test here (TeleopLoopTest
+  // judges them at their real limits): set loose so that a loaded machine's scheduling cannot
+  // halt the loop before the hazard a test stages.
+  rig.config.safety.max_data_age_ms = 300.0;
   rig.config.safety.robot_ack_timeout_ms = 1000.0;
   return rig;
 }
@@ -235,7 +225,7 @@ TEST(TeleopSafety, NoTargetIsStreamedAfterTheEmergencyStop) {
     // Re-armed, it streams again.
     ASSERT_TRUE(engageAndWait(loop)) << loop.status().halt_reason;
     runFor(0.2);
-    EXPECT_EQ(robot->commands().back().kind, RecordingRobot::Command::Stream);
+    EXPECT_EQ(robot->commands().back().kind, RecordingRobot::Command::Stream) << loop.status().halt_reason;
     loop.stop();
   }
 }
@@ -243,6 +233,7 @@ TEST(TeleopSafety, NoTargetIsStreamedAfterTheEmergencyStop) {
 // Hazard: frames queued FIFO were replayed after a stall, a burst of old motion.
 TEST(TeleopSafety, AfterATrackerStallOnlyTheNewestFrameIsUsed) {
   Rig rig = makeRig();
+  // The scenario: a 150 ms stall that the 300 ms data-age allowance rides through.
   auto tracker = std::make_shared<UnrulyTracker>(rig.runner->tracker());
   TeleopLoop loop(tracker, rig.runner->robot(), rig.config, rig.X_WB);
   loop.start();
