@@ -102,25 +102,36 @@ struct StepRecord {
   }
 };
 
-void runContinuousIk(benchmark::State& state, const SerialChain& arm, const TeleopPath& path) {
-  const ContinuousIk solver(arm);
-  JointVector q = path.start;
+// Walks the path, timing each solve(target, seed, answer) -> solved; a solved step's answer
+// seeds the next one, as teleoperation seeds each cycle with the last command.
+template <class Solve>
+void runTeleopPath(benchmark::State& state, const SerialChain& arm, const TeleopPath& path, Solve solve) {
+  JointVector q = path.start, answer(arm.dof());
   StepRecord record;
   record.us.reserve(1 << 20);
   std::size_t k = 0;
   for (auto _ : state) {
     const Pose& target = path.targets[k];
     const auto t0 = Clock::now();
-    IkResult r = solver.solve(target, q);
+    const bool ok = solve(target, q, answer);
     record.us.push_back(microseconds(Clock::now() - t0));
-    if (r.ok()) {
+    if (ok) {
       ++record.solved;
-      q = std::move(r.joints);
+      q = answer;
     }
     if (record.first_lap.size() < path.targets.size()) record.first_lap.push_back(q);
     k = (k + 1) % path.targets.size();
   }
   record.publish(state, arm, path);
+}
+
+void runContinuousIk(benchmark::State& state, const SerialChain& arm, const TeleopPath& path) {
+  const ContinuousIk solver(arm);
+  runTeleopPath(state, arm, path, [&](const Pose& target, const JointVector& seed, JointVector& answer) {
+    IkResult r = solver.solve(target, seed);
+    if (r.ok()) answer = std::move(r.joints);
+    return r.ok();
+  });
 }
 
 void BM_IkRm65TeleopStep(benchmark::State& state) { runContinuousIk(state, rm65b(), rm65Path()); }
@@ -147,23 +158,9 @@ void BM_KdlLmaTeleopStep(benchmark::State& state) {
       return;
     }
   }
-  JointVector q = path.start, answer(6);
-  StepRecord record;
-  record.us.reserve(1 << 20);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const Pose& target = path.targets[k];
-    const auto t0 = Clock::now();
-    const bool ok = kdl.solve(target, q, answer);
-    record.us.push_back(microseconds(Clock::now() - t0));
-    if (ok) {
-      ++record.solved;
-      q = answer;
-    }
-    if (record.first_lap.size() < path.targets.size()) record.first_lap.push_back(q);
-    k = (k + 1) % path.targets.size();
-  }
-  record.publish(state, arm, path);
+  runTeleopPath(state, arm, path, [&](const Pose& target, const JointVector& seed, JointVector& answer) {
+    return kdl.solve(target, seed, answer);
+  });
 }
 BENCHMARK(BM_KdlLmaTeleopStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 #endif
