@@ -90,7 +90,7 @@ struct FakeRealmanController::Impl {
     nlohmann::json joints = nlohmann::json::array();
     for (int i = 0; i < chain.dof(); ++i) joints.push_back(realman::toMilliDegrees(q(i)));
     return {{"state", "current_arm_state"},
-            {"arm_state", {{"joint", joints}, {"pose", realman::poseToWire(chain.forward(q))}, {"arm_err", arm_err}, {"sys_err", 0}}}};
+            {"arm_state", {{"joint", joints}, {"pose", realman::poseToWire(chain.forward(q) * options.reported_tool)}, {"arm_err", arm_err}, {"sys_err", 0}}}};
   }
 
   void fault(int code) {

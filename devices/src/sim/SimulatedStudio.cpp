@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include "pamc/core/Units.h"
 
 using pamc::core::kRadPerDeg;
@@ -235,6 +236,13 @@ bool SimulatedStudio::streamJoints(const std::vector<double>& joints_rad, std::s
 }
 
 void SimulatedStudio::stopMotion() { mode_ = Mode::Idle; }
+
+void SimulatedStudio::placeRobot(const core::JointVector& q) {
+  if (q.size() != chain_.dof() || !q.allFinite())
+    throw std::invalid_argument("simulated studio: placeRobot needs " + std::to_string(chain_.dof()) + " finite joints");
+  mode_ = Mode::Idle;
+  q_ = q;
+}
 
 RobotState SimulatedStudio::robotState() {
   std::normal_distribution<double> n(0.0, config_.robot.encoder_noise_rad);

@@ -39,6 +39,9 @@ struct FakeRealmanOptions {
   std::vector<double> initial_joints_rad;  // empty: a posture away from the singularities
   double step_s = 0.005;               // simulation period
   std::size_t command_log_limit = 100000;  // the oldest entries beyond this are dropped
+  // A tool frame set on this controller (X_F_tool): the pose it reports is its model's flange pose
+  // times this, as a controller with a tool configured does (identity: the flange itself).
+  core::Pose reported_tool = core::Pose::Identity();
 };
 
 class FakeRealmanController {

@@ -111,6 +111,10 @@ class SimulatedStudio {
   // and the slow stop of the Robot interface both stop at once.
   void stopMotion();
   void clearError() { error_code_ = 0; }
+  // Puts the arm at q at once, ending any move: the arm follows another controller (e.g. the
+  // simulated tracker of `pamc-cli fake-tracker --follow-robot` observing a fake Realman's arm).
+  // Throws std::invalid_argument when q does not fit the model or is not finite.
+  void placeRobot(const core::JointVector& q);
   bool moving() const { return mode_ != Mode::Idle; }
 
   void setGripperMotion(GripperMotion motion);

@@ -1,0 +1,3 @@
+target_sources(pamc_devices PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/CaptureSequencer.cpp
+)
