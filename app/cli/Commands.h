@@ -4,11 +4,17 @@
 // 0 success, 2 unusable input (or a usage error), 3 data that cannot determine the answer,
 // 1 any other failure (for example an output file that cannot be written).
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <filesystem>
 #include <iosfwd>
 #include <string>
 #include <string_view>
 #include <vector>
+
+namespace pamc::devices {
+struct StudioTruth;
+}
 
 namespace pamc::core::report {
 struct ComparisonReport;
@@ -31,8 +37,13 @@ int runSimulate(const std::vector<std::string>& args);
 int runFakeTracker(const std::vector<std::string>& args);
 int runFakeRobot(const std::vector<std::string>& args);
 int runTeleop(const std::vector<std::string>& args);
+int runCapture(const std::vector<std::string>& args);
 int runExperiment(const std::vector<std::string>& args);
 int runReport(const std::vector<std::string>& args);
+
+// The simulated studio's hidden answer as pamc-sim-truth/1 (base_in_world, crbm_in_flange, ...):
+// what `simulate --truth` and `fake-tracker --truth` write (SimulateCommand.cpp).
+nlohmann::json studioTruthJson(const devices::StudioTruth& truth);
 
 // Writes report.csv, report.html (every method), fig8.png and fig9.png (the methods named in
 // figure_methods, all when empty) into dir (ReportCommand.cpp).

@@ -31,9 +31,11 @@ extern "C" void onRobotSignal(int) { g_interrupted = true; }
 // A simulated Realman controller on a TCP port (FakeRealmanController). Runs until SIGINT/SIGTERM
 // or --duration; prints {"port": P} on stdout once it listens (useful with --port 0). With
 // --log FILE it writes, when it ends, every command it received as JSON lines in order:
-// {"t": s since it started, "command": name} (and "joints_deg" for movej and movej_canfd).
+// {"t": s since it started, "command": name} (and "joints_deg" for movej and movej_canfd). With
+// --tool X,Y,Z[,RX,RY,RZ] it reports the pose of that tool frame (mm, rotation vector in degrees)
+// instead of the flange's, as a controller with a tool frame set does.
 int runFakeRobot(const std::vector<std::string>& args) {
-  const CliArgs options(args, {"--port", "--host", "--model", "--joints", "--duration", "--log"}, {"--pretty"});
+  const CliArgs options(args, {"--port", "--host", "--model", "--joints", "--duration", "--log", "--tool"}, {"--pretty"});
   if (!options.positional().empty()) throw UsageError("fake-robot: unexpected argument " + options.positional().front());
   const double port = parseNumber(options.value("--port").value_or("8080"), "fake-robot --port");
   if (port < 0 || port > 65535 || port != static_cast<int>(port))
@@ -48,6 +50,16 @@ int runFakeRobot(const std::vector<std::string>& args) {
     std::stringstream in(*joints);
     for (std::string word; std::getline(in, word, ',');)
       controller_options.initial_joints_rad.push_back(parseNumber(word, "fake-robot --joints") * kRadPerDeg);
+  }
+  if (const auto tool = options.value("--tool")) {  // x,y,z mm and a rotation vector rx,ry,rz in degrees
+    std::vector<double> v;
+    std::stringstream in(*tool);
+    for (std::string word; std::getline(in, word, ',');) v.push_back(parseNumber(word, "fake-robot --tool"));
+    if (v.size() != 3 && v.size() != 6)
+      throw UsageError("fake-robot --tool: expected X,Y,Z[,RX,RY,RZ] (mm, rotation vector in degrees), got \"" + *tool + "\"");
+    v.resize(6, 0.0);
+    controller_options.reported_tool =
+        core::makePose(core::expSO3(Eigen::Vector3d(v[3], v[4], v[5]) * kRadPerDeg), Eigen::Vector3d(v[0], v[1], v[2]));
   }
   std::unique_ptr<devices::FakeRealmanController> controller;
   try {

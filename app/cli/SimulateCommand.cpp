@@ -15,6 +15,21 @@ using pamc::core::kRadPerDeg;
 
 namespace pamc::cli {
 
+nlohmann::json studioTruthJson(const devices::StudioTruth& t) {
+  const core::Pose error = t.X_FTc_design.inverse() * t.X_FTc;
+  return {
+      {"format", "pamc-sim-truth/1"},
+      {"base_in_world", core::poseToJson(t.X_WB)},
+      {"crbm_in_flange", core::poseToJson(t.X_FTc)},
+      {"crbm_in_flange_design", core::poseToJson(t.X_FTc_design)},
+      {"marker_in_flange", core::poseToJson(t.X_FM)},
+      {"camera_in_flange", core::poseToJson(t.X_FT)},
+      {"reference_in_camera", core::poseToJson(t.X_KW)},
+      {"crbm_error_mm", error.translation().norm()},
+      {"crbm_error_deg", core::rotationAngle(error.linear()) / kRadPerDeg},
+  };
+}
+
 // simulate --scenario NAME --out SAMPLES.json [--truth TRUTH.json] [--seed N] [--count N]
 //          [--crbm-error-mm X] [--crbm-error-deg X] [--noise-mm X] [--noise-deg X]
 int runSimulate(const std::vector<std::string>& args) {
@@ -41,23 +56,11 @@ int runSimulate(const std::vector<std::string>& args) {
   const devices::ScenarioCapture capture = devices::simulateScenario(scenario, config, count);
   core::writeSamples(out, capture.samples);
   if (const auto truth_path = options.value("--truth")) {
-    const devices::StudioTruth& t = capture.truth;
-    const core::Pose error = t.X_FTc_design.inverse() * t.X_FTc;
-    const nlohmann::json truth = {
-        {"format", "pamc-sim-truth/1"},
-        {"scenario", scenario},
-        {"seed", config.seed},
-        {"base_in_world", core::poseToJson(t.X_WB)},
-        {"crbm_in_flange", core::poseToJson(t.X_FTc)},
-        {"crbm_in_flange_design", core::poseToJson(t.X_FTc_design)},
-        {"marker_in_flange", core::poseToJson(t.X_FM)},
-        {"camera_in_flange", core::poseToJson(t.X_FT)},
-        {"reference_in_camera", core::poseToJson(t.X_KW)},
-        {"crbm_error_mm", error.translation().norm()},
-        {"crbm_error_deg", core::rotationAngle(error.linear()) / kRadPerDeg},
-        {"tracker_noise_mm", config.tracker.noise_mm},
-        {"tracker_noise_deg", config.tracker.noise_rad / kRadPerDeg},
-    };
+    nlohmann::json truth = studioTruthJson(capture.truth);
+    truth["scenario"] = scenario;
+    truth["seed"] = config.seed;
+    truth["tracker_noise_mm"] = config.tracker.noise_mm;
+    truth["tracker_noise_deg"] = config.tracker.noise_rad / kRadPerDeg;
     core::writeFileAtomically(*truth_path, truth.dump(1) + "\n");
   }
   std::cout << nlohmann::json{{"scenario", scenario}, {"samples", capture.samples.samples.size()}, {"out", out}}.dump()

@@ -29,11 +29,17 @@ constexpr std::array kCommands{
     Command{"simulate", "simulate --scenario pamc|multi-pose|single-axis|small-rotation --out SAMPLES.json [--truth T.json] [--seed N] [--count N]",
             "Capture pamc-samples/1 data in the simulated studio (--truth writes the hidden answer).",
             &pamc::cli::runSimulate},
-    Command{"fake-tracker", "fake-tracker [--port P] [--source URI|simple] [--rate HZ] [--host H] [--duration S]",
-            "Serve a tracker (default sim://) over OpenIGTLink: TRANSFORM, or TDATA after STT_TDATA.",
+    Command{"fake-tracker",
+            "fake-tracker [--port P] [--source URI|simple] [--rate HZ] [--host H] [--duration S] [--follow-robot URI] "
+            "[--separate-bodies] [--truth T.json]",
+            "Serve a tracker (default sim://) over OpenIGTLink: TRANSFORM, or TDATA after STT_TDATA; --follow-robot puts "
+            "the simulated arm where that robot reports, --separate-bodies sends each body in its own message.",
             &pamc::cli::runFakeTracker},
-    Command{"fake-robot", "fake-robot [--port P] [--model rm65b|rm75b] [--joints J1,...] [--pretty] [--duration S] [--log FILE]",
-            "Run a simulated Realman controller speaking its JSON/TCP protocol; --log writes the commands it received.",
+    Command{"fake-robot",
+            "fake-robot [--port P] [--model rm65b|rm75b] [--joints J1,...] [--tool X,Y,Z,RX,RY,RZ] [--pretty] [--duration S] "
+            "[--log FILE]",
+            "Run a simulated Realman controller speaking its JSON/TCP protocol; --tool reports a tool frame's pose (mm, deg) "
+            "instead of the flange's; --log writes the commands it received.",
             &pamc::cli::runFakeRobot},
     Command{"teleop",
             "teleop --tracker URI --robot URI --calibration RESULT.json [--config STUDIO.json] [--duration S] "
@@ -41,6 +47,12 @@ constexpr std::array kCommands{
             "Run safety-governed teleoperation headless, engaged from the start; JSON lines of state, halts and why "
             "engagement is blocked; --events writes the event log; SIGINT/SIGTERM slow-stops the robot (exit 130).",
             &pamc::cli::runTeleop},
+    Command{"capture",
+            "capture --tracker URI --robot URI --config STUDIO.json --out SAMPLES.json [--frames N] [--body NAME] "
+            "[--poses N] [--yes] [--timeout S]",
+            "Capture pamc-samples/1 from the devices: N frames in place, or with --poses N (and --yes) at planned, "
+            "collision-checked postures; each flange pose checked against the model; SIGINT stops the robot (exit 130).",
+            &pamc::cli::runCapture},
     Command{"experiment", "experiment --scenario paper|default --repeat N --out DIR [--seed S] [--crbm-error-mm X] [--crbm-error-deg X]",
             "Rerun the paper's comparison on the simulated studio: N PAMC, multi-pose (2, 3, 6, 12 postures) and "
             "manual calibrations; every result and the report go to DIR.",
