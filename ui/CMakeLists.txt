@@ -32,6 +32,7 @@ add_library(pamc_ui
   include/pamc/ui/DevicePanel.h
   include/pamc/ui/DeviceSession.h
   include/pamc/ui/DeviationChart.h
+  include/pamc/ui/MethodResultsTable.h
   include/pamc/ui/MultiPosePanel.h
   include/pamc/ui/Studio.h
   include/pamc/ui/TeleopPanel.h
@@ -41,6 +42,7 @@ add_library(pamc_ui
   src/DevicePanel.cpp
   src/DeviceSession.cpp
   src/DeviationChart.cpp
+  src/MethodResultsTable.cpp
   src/MultiPosePanel.cpp
   src/RobotPose.h
   src/Studio.cpp

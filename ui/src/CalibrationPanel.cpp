@@ -6,8 +6,6 @@
 #include "pamc/ui/CalibrationStore.h"
 #include "pamc/ui/DeviceSession.h"
 
-#include "RobotPose.h"
-
 #include <QDateTime>
 #include <QDir>
 #include <QFileInfo>
@@ -31,10 +29,11 @@ namespace pamc::ui {
 
 namespace {
 
-constexpr double kStillJointRad = 0.05 / kDegPerRad;  // joint motion that counts as "the robot moved"
-constexpr qint64 kVisibilityTimeoutMs = 3000;   // no usable frame for this long: abort
+constexpr double kVisibilityTimeoutS = 3.0;  // no usable frame for this long: abort
 
 qint64 nowMs() { return QDateTime::currentMSecsSinceEpoch(); }
+// The capture sequencer's clock: monotonic seconds.
+double nowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // Which of the two bodies the frame does not show, or empty.
 QString missingBody(const devices::TrackerFrame& frame, const core::StudioConfig& config) {
@@ -47,12 +46,6 @@ QString missingBody(const devices::TrackerFrame& frame, const core::StudioConfig
   if (!visible(config.reference_body))
     missing << QObject::tr("the reference W \"%1\"").arg(QString::fromStdString(config.reference_body));
   return missing.join(QObject::tr(" and "));
-}
-
-double largestJointChange(const std::vector<double>& a, const std::vector<double>& b) {
-  double largest = 0.0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) largest = std::max(largest, std::abs(a[i] - b[i]));
-  return a.size() == b.size() ? largest : INFINITY;
 }
 
 QString poseText(const core::Pose& X) {
@@ -187,11 +180,29 @@ bool CalibrationPanel::startCalibration() {
     fail(tr("The robot reports error 0x%1: clear it first.").arg(state->error_code, 0, 16));
     return false;
   }
+  // The studio's capture sequence in place: every frame a sample paired with the controller's
+  // flange pose, checked against the model at every frame; a robot that moves ends it.
+  devices::CaptureOptions options;
+  options.body = captureConfig_.crbm_body;
+  options.frames = frames_->value();
+  options.settle_s.reset();
+  options.body_timeout_s = kVisibilityTimeoutS;
+  try {
+    sequencer_ = std::make_unique<devices::CaptureSequencer>(captureConfig_, options);
+  } catch (const std::exception& e) {
+    fail(QString::fromUtf8(e.what()));
+    return false;
+  }
+  lastSequence_ = session_->lastSequence();
+  sequencer_->startHere(nowS(), *state);
+  if (sequencer_->finished()) {
+    fail(QString::fromStdString(sequencer_->failure()));
+    return false;
+  }
   samples_ = core::SampleSet{};
   samples_.X_FTc = captureConfig_.X_FTc;
-  startJoints_ = state->joints_rad;
-  lastSequence_ = session_->lastSequence();
-  startedMs_ = lastProgressMs_ = nowMs();
+  samples_.X_FTc_tolerance = captureConfig_.crbm_tolerance;
+  startedMs_ = nowMs();
   capturing_ = true;
   result_.reset();
   savedPath_.clear();
@@ -206,32 +217,27 @@ bool CalibrationPanel::startCalibration() {
 }
 
 void CalibrationPanel::step() {
-  if (!capturing_) return;
-  const auto state = session_->latestRobotState();
-  if (!state) return fail(tr("The robot stopped reporting its state during the capture."));
-  if (state->moving || largestJointChange(state->joints_rad, startJoints_) > kStillJointRad)
-    return fail(tr("The robot moved during the capture; nothing was kept. Wait until it is still and retry."));
-  const std::optional<core::Pose> X_BF = flangeInBase(*state, captureConfig_);
-  if (!X_BF) return fail(tr("The robot reports no flange pose and its joints do not fit the model \"%1\".")
-                             .arg(QString::fromStdString(captureConfig_.robot_model)));
-  const int wanted = frames_->value();
+  if (!capturing_ || !sequencer_) return;
   for (const SequencedFrame& f : session_->framesSince(lastSequence_)) {
     lastSequence_ = f.sequence;
-    if (static_cast<int>(samples_.samples.size()) >= wanted) break;
-    const auto X_WTc = devices::bodyInReference(f.frame, captureConfig_.crbm_body, captureConfig_.reference_body);
-    if (!X_WTc) continue;  // a frame that misses either body is skipped, never half used
-    samples_.samples.push_back({*X_BF, *X_WTc, f.frame.t_s});
-    lastProgressMs_ = nowMs();
+    sequencer_->addFrame(f.frame);
   }
-  progress_->setValue(static_cast<int>(samples_.samples.size()));
-  if (static_cast<int>(samples_.samples.size()) >= wanted) return finish();
-  if (nowMs() - lastProgressMs_ > kVisibilityTimeoutMs) {
+  sequencer_->step(nowS(), session_->latestRobotState());
+  progress_->setValue(sequencer_->phase() == devices::CaptureSequencer::Phase::Done
+                          ? static_cast<int>(sequencer_->samples().size())
+                          : sequencer_->framesInProgress());
+  if (sequencer_->phase() == devices::CaptureSequencer::Phase::Done) {
+    samples_.samples = sequencer_->samples();
+    return finish();
+  }
+  if (sequencer_->phase() != devices::CaptureSequencer::Phase::Failed) return;
+  QString why = QString::fromStdString(sequencer_->failure());
+  if (why.startsWith(QStringLiteral("No usable frame"))) {
     const auto frame = session_->latestFrame();
     const QString missing = frame ? missingBody(*frame, captureConfig_) : tr("every body (no frames)");
-    fail(tr("No usable frame for %1 s (not visible: %2).")
-             .arg(kVisibilityTimeoutMs / 1000)
-             .arg(missing.isEmpty() ? tr("intermittently") : missing));
+    why += tr(" Not visible now: %1.").arg(missing.isEmpty() ? tr("none (intermittently)") : missing);
   }
+  fail(why);
 }
 
 void CalibrationPanel::cancel() {
@@ -241,6 +247,7 @@ void CalibrationPanel::cancel() {
 
 void CalibrationPanel::fail(const QString& why) {
   const bool wasCapturing = capturing_;
+  if (sequencer_) sequencer_->cancel(why.toStdString());
   capturing_ = false;
   timer_->stop();
   message_->setStyleSheet(QStringLiteral("color: #d23030;"));

@@ -22,12 +22,12 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSpinBox>
-#include <QTableWidget>
 #include <QTimer>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrentRun>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include "pamc/core/Units.h"
@@ -38,42 +38,14 @@ namespace pamc::ui {
 
 namespace {
 
-constexpr double kStillJointRad = 0.05 / kDegPerRad;    // joint motion that counts as "the robot moved"
-constexpr double kAtTargetRad = 0.3 / kDegPerRad;       // a planned pose counts as reached within this
-constexpr double kMarkerStillMm = 1.0;            // the body in the tracker frame K, per frame
-constexpr double kMarkerStillRad = 0.3 / kDegPerRad;
-constexpr double kMarkerOutlierMads = 4.0;        // frames of one sample against their medoid
-constexpr qint64 kStartTimeoutMs = 3000;          // a commanded move that never starts
-constexpr qint64 kStoppedShortMs = 600;           // not moving, not at the target, for this long
-constexpr qint64 kMoveTimeoutMs = 120000;
-constexpr qint64 kSettleTimeoutMs = 10000;        // beyond the settle time itself
-constexpr qint64 kCaptureTimeoutMs = 3000;        // no usable frame for this long
-
 qint64 nowMs() { return QDateTime::currentMSecsSinceEpoch(); }
-
-double largestJointChange(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return INFINITY;
-  double largest = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) largest = std::max(largest, std::abs(a[i] - b[i]));
-  return largest;
-}
+// The sequencer's clock: monotonic seconds.
+double nowS() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 QString mmDeg(double mm, double rad, int mmDigits = 3, int degDigits = 4) {
   return QStringLiteral("%1 mm, %2°").arg(mm, 0, 'f', mmDigits).arg(rad * kDegPerRad, 0, 'f', degDigits);
 }
 
-QString rotationText(const Eigen::Matrix3d& R) {
-  const Eigen::Vector3d omega = core::logSO3(R);
-  const double angle = omega.norm();
-  const Eigen::Vector3d axis = angle > 1e-12 ? Eigen::Vector3d(omega / angle) : Eigen::Vector3d::UnitZ();
-  return QStringLiteral("%1° about (%2, %3, %4)")
-      .arg(angle * kDegPerRad, 0, 'f', 3)
-      .arg(axis.x(), 0, 'f', 3)
-      .arg(axis.y(), 0, 'f', 3)
-      .arg(axis.z(), 0, 'f', 3);
-}
-
-std::vector<double> toStd(const core::JointVector& q) { return std::vector<double>(q.data(), q.data() + q.size()); }
 core::JointVector toJoints(const std::vector<double>& q) {
   return Eigen::Map<const core::JointVector>(q.data(), static_cast<Eigen::Index>(q.size()));
 }
@@ -81,8 +53,6 @@ QString methodText(core::Method method) {
   const std::string_view name = core::methodName(method);
   return QString::fromUtf8(name.data(), static_cast<int>(name.size()));
 }
-
-enum Column { MethodCol, BaseCol, RotationCol, ResidualCol, UncertaintyCol, HoldoutCol, MountCol, StatusCol, Columns };
 
 }  // namespace
 
@@ -212,16 +182,7 @@ MultiPosePanel::MultiPosePanel(DeviceSession* session, CalibrationStore* store, 
   observabilityLabel_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   layout->addWidget(observabilityLabel_);
 
-  table_ = new QTableWidget(0, Columns, body);
-  table_->setObjectName(QStringLiteral("multiPoseResults"));
-  table_->setHorizontalHeaderLabels({tr("Method"), tr("Base p (mm)"), tr("Base rotation"), tr("Residual RMS"),
-                                     tr("Uncertainty (1σ)"), tr("Holdout RMS"), tr("Mount check"), tr("Status")});
-  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
-  table_->setSelectionMode(QAbstractItemView::SingleSelection);
-  table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  table_->verticalHeader()->setVisible(false);
-  table_->horizontalHeader()->setStretchLastSection(true);
-  table_->setMinimumHeight(200);
+  table_ = new MethodResultsTable(body);
   layout->addWidget(table_, 1);
 
   auto* keep = new QHBoxLayout;
@@ -275,9 +236,7 @@ MultiPosePanel::MultiPosePanel(DeviceSession* session, CalibrationStore* store, 
 
 MultiPosePanel::~MultiPosePanel() {
   // A drive never outlives its panel; work in progress finishes on its own, unheard.
-  if (driving_) {
-    if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);
-  }
+  if (sequencer_) sequencer_->cancel("the panel was closed");
   cancelWork();
 }
 
@@ -346,46 +305,15 @@ bool MultiPosePanel::planPoses() {
   const std::string body = markerBody().toStdString();
   const auto frame = session_->latestFrame();
   const auto state = session_->latestRobotState();
-  if (static_cast<int>(state->joints_rad.size()) != chain->dof()) {
-    setMessage(tr("The robot reports %1 joints but the configured model \"%2\" has %3: check robot_model in the "
-                  "studio configuration.")
-                   .arg(state->joints_rad.size())
-                   .arg(QString::fromStdString(config.robot_model))
-                   .arg(chain->dof()),
-               "#d23030");
-    return false;
-  }
-  const auto reference = frame->bodies.find(config.reference_body);
-  if (reference == frame->bodies.end() || !reference->second) {
-    setMessage(tr("The reference W \"%1\" is not visible: the planner needs to know where the tracker is.")
-                   .arg(QString::fromStdString(config.reference_body)),
-               "#d23030");
-    return false;
-  }
   core::handeye::PlannerRequest request;
-  request.poses = poseCount();
-  request.tracker.X_WK = reference->second->X_KBody.inverse();
-  const bool isCrbm = body == config.crbm_body;
-  request.X_FM_guess = isCrbm ? config.X_FTc : core::Pose::Identity();
-  if (store_->active()) {
-    request.X_WB_guess = store_->active()->result.X_WB;
-  } else if (const auto X_WM = devices::bodyInReference(*frame, body, config.reference_body)) {
-    // Where the base must be for the body to be seen where it is (the mount guessed, the flange
-    // from the model's kinematics of the reported joints).
-    const core::Pose X_BF = chain->forward(toJoints(state->joints_rad));
-    request.X_WB_guess = *X_WM * request.X_FM_guess.inverse() * X_BF.inverse();
-  } else {
-    setMessage(tr("The marker body \"%1\" is not visible and no calibration is active: the planner needs a rough "
-                  "base pose. Bring the body into view.")
-                   .arg(markerBody()),
-               "#d23030");
+  try {
+    request = devices::capturePlanRequest(*chain, config, *frame, *state, body, poseCount(),
+                                          store_->active() ? std::optional(store_->active()->result.X_WB) : std::nullopt,
+                                          static_cast<std::uint64_t>(samples_.samples.size() + 1));
+  } catch (const core::InputError& e) {
+    setMessage(QString::fromUtf8(e.what()), "#d23030");
     return false;
   }
-  Eigen::Vector3d lo = config.safety.workspace_min_mm, hi = config.safety.workspace_max_mm;
-  lo.z() = std::max(lo.z(), config.safety.floor_z_mm + config.safety.floor_clearance_mm);
-  request.workspace_in_base = Eigen::AlignedBox3d(lo, hi);
-  request.joint_margin_rad = config.safety.joint_limit_margin_deg / kDegPerRad;
-  request.seed = static_cast<std::uint64_t>(samples_.samples.size() + 1);
 
   planWatcher_ = new QFutureWatcher<PlanOutcome>(this);
   connect(planWatcher_, &QFutureWatcherBase::finished, this, [this, watcher = planWatcher_, body, config] {
@@ -405,15 +333,11 @@ bool MultiPosePanel::planPoses() {
   setMessage(tr("Planning %1 poses from %2 candidates...").arg(request.poses).arg(request.candidates));
   updateButtons();
   // The planner keeps every posture, and every straight move between them from where the robot
-  // stands, clear of the collision model (its boxes in W placed with the same base guess).
+  // stands, clear of the collision model (devices::planCapturePoses, as `pamc-cli capture`).
   planWatcher_->setFuture(QtConcurrent::run([chain = *chain, request, config, q_now = toJoints(state->joints_rad)] {
     PlanOutcome outcome;
     try {
-      const core::CollisionModel model(chain, config.safety, request.X_WB_guess, config.X_FT);
-      core::handeye::PlannerRequest clear = request;
-      clear.collision = &model;
-      clear.start_joints = q_now;
-      outcome.plan = core::handeye::planPoses(chain, clear);
+      outcome.plan = devices::planCapturePoses(chain, config, request, q_now);
     } catch (const std::exception& e) {
       outcome.error = QString::fromUtf8(e.what());
     }
@@ -485,18 +409,10 @@ QString MultiPosePanel::pathProblem(const std::vector<double>& from, int firstPo
   const core::Pose X_WB = store_->active() ? store_->active()->result.X_WB : planX_WB_;
   try {
     const core::CollisionModel model(*chain, captureConfig_.safety, X_WB, captureConfig_.X_FT);
-    core::JointVector q = toJoints(from);
-    const int end = moves < 0 ? static_cast<int>(plan_->poses.size())
-                              : std::min(firstPose + moves, static_cast<int>(plan_->poses.size()));
-    for (int i = firstPose; i < end; ++i) {
-      const core::JointVector& next = plan_->poses[static_cast<std::size_t>(i)].q;
-      if (const auto block = model.checkJointPath(q, next)) {
-        const QString move = i == firstPose ? tr("the move from the current posture to pose %1").arg(i + 1)
-                                            : tr("the move from pose %1 to pose %2").arg(i).arg(i + 1);
-        return tr("%1: %2").arg(move, QString::fromStdString(block->reason));
-      }
-      q = next;
-    }
+    std::vector<core::JointVector> poses;
+    for (const auto& p : plan_->poses) poses.push_back(p.q);
+    if (const auto problem = devices::drivePathProblem(model, toJoints(from), poses, firstPose, moves))
+      return QString::fromStdString(*problem);
   } catch (const std::exception& e) {
     return tr("the collision model could not be built: %1").arg(QString::fromUtf8(e.what()));
   }
@@ -537,36 +453,51 @@ bool MultiPosePanel::drive() {
   // The world may have changed while the question was open.
   if (!checkDevices(true)) return false;
   captureConfig_ = config_();
+  auto robot = session_->sharedRobot();
+  if (!robot) {
+    setMessage(tr("The robot is not connected."), "#d23030");
+    return false;
+  }
+  std::shared_ptr<const core::CollisionModel> collision;
+  try {
+    const auto chain = core::robotModelByName(captureConfig_.robot_model);
+    if (!chain) throw core::InputError("unknown robot model \"" + captureConfig_.robot_model + "\"");
+    const core::Pose X_WB = store_->active() ? store_->active()->result.X_WB : planX_WB_;
+    collision = std::make_shared<const core::CollisionModel>(*chain, captureConfig_.safety, X_WB, captureConfig_.X_FT);
+    sequencer_ = makeSequencer();
+  } catch (const std::exception& e) {
+    setMessage(tr("Not driven: %1").arg(QString::fromUtf8(e.what())), "#d23030");
+    return false;
+  }
   samples_.X_FTc = planBody_ == captureConfig_.crbm_body ? std::optional(captureConfig_.X_FTc) : std::nullopt;
+  samples_.X_FTc_tolerance = planBody_ == captureConfig_.crbm_body ? captureConfig_.crbm_tolerance : std::nullopt;
   driving_ = true;
   driveStartedMs_ = nowMs();
-  startMove();
+  std::vector<core::JointVector> poses;
+  for (const auto& p : plan_->poses) poses.push_back(p.q);
+  lastSequence_ = session_->lastSequence();
+  sequencer_->startDrive(robot, std::move(poses), nextPose_, std::move(collision), nowS(), *session_->latestRobotState());
+  startSequencer();
   return driving_;
 }
 
-void MultiPosePanel::startMove() {
-  const core::handeye::PlannedPose& pose = plan_->poses[static_cast<std::size_t>(nextPose_)];
-  target_ = toStd(pose.q);
-  auto robot = session_->sharedRobot();
-  if (!robot) return fail(tr("The robot is not connected."));
-  // The move from where the robot really stands (it may have settled a little off the plan).
-  const auto state = session_->latestRobotState();
-  if (!state) return fail(tr("The robot stopped reporting its state."));
-  if (const QString problem = pathProblem(state->joints_rad, nextPose_, 1); !problem.isEmpty())
-    return fail(tr("The drive stopped before pose %1: %2.").arg(nextPose_ + 1).arg(problem));
-  // Never faster than the studio configuration allows.
-  const double speed = std::min(speedFraction(), captureConfig_.safety.joint_speed_fraction);
-  if (!robot->moveJoints(target_, speed)) {
-    const std::string why = robot->status().last_error;
-    return fail(tr("The robot refused pose %1: %2")
-                    .arg(nextPose_ + 1)
-                    .arg(why.empty() ? tr("no reason given") : QString::fromStdString(why)));
-  }
-  phase_ = Phase::Moving;
-  sawMoving_ = false;
-  stoppedShortMs_ = 0;
-  phaseStartMs_ = nowMs();
-  setMessage(tr("Moving to pose %1 of %2...").arg(nextPose_ + 1).arg(plan_->poses.size()));
+std::unique_ptr<devices::CaptureSequencer> MultiPosePanel::makeSequencer() {
+  devices::CaptureOptions options;
+  options.body = planBody_;
+  options.frames = framesPerPose();
+  options.average_per_pose = true;
+  options.settle_s = settleMs() / 1000.0;
+  options.speed_fraction = speedFraction();  // the sequencer caps it at safety.joint_speed_fraction
+  return std::make_unique<devices::CaptureSequencer>(captureConfig_, options);
+}
+
+// The sequence has started (or failed at once): show it and let the timer step it.
+void MultiPosePanel::startSequencer() {
+  sequencerSamples_ = 0;
+  if (sequencer_->finished()) return finishSequence();
+  phase_ = sequencer_->phase() == devices::CaptureSequencer::Phase::Moving ? Phase::Moving : Phase::Settling;
+  setMessage(driving_ ? tr("Moving to pose %1 of %2...").arg(nextPose_ + 1).arg(plan_->poses.size())
+                      : tr("Waiting until the robot and the body are still..."));
   updateScene();
   updateButtons();
   timer_->start();
@@ -576,9 +507,8 @@ void MultiPosePanel::stop() {
   if (isWorking()) return cancelWork();
   if (!isBusy()) return;
   const bool wasDriving = driving_;
-  if (wasDriving) {
-    if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);
-  }
+  // The stop goes to the robot from here, not from a later timer tick.
+  if (sequencer_) sequencer_->cancel("stopped by the operator", devices::StopKind::Immediate);
   timer_->stop();
   phase_ = Phase::Idle;
   driving_ = false;
@@ -606,198 +536,81 @@ bool MultiPosePanel::captureHere() {
     planBody_ = body;
   }
   captureConfig_ = config_();
+  try {
+    sequencer_ = makeSequencer();
+  } catch (const std::exception& e) {
+    setMessage(QString::fromUtf8(e.what()), "#d23030");
+    return false;
+  }
   samples_.X_FTc = planBody_ == captureConfig_.crbm_body ? std::optional(captureConfig_.X_FTc) : std::nullopt;
+  samples_.X_FTc_tolerance = planBody_ == captureConfig_.crbm_body ? captureConfig_.crbm_tolerance : std::nullopt;
   driving_ = false;
-  startSettling();
-  timer_->start();
-  updateButtons();
+  lastSequence_ = session_->lastSequence();
+  sequencer_->startHere(nowS(), *session_->latestRobotState());
+  startSequencer();
   return true;
 }
 
-void MultiPosePanel::startSettling() {
-  phase_ = Phase::Settling;
-  phaseStartMs_ = nowMs();
-  const auto state = session_->latestRobotState();
-  stillJoints_ = state ? state->joints_rad : std::vector<double>{};
-  jointsStillSinceMs_ = phaseStartMs_;
-  markerReference_.reset();
-  markerStillSinceMs_ = 0;
-  settleProblem_.clear();
-  lastSequence_ = session_->lastSequence();
-  setMessage(driving_ ? tr("Pose %1 of %2 reached: waiting until the robot and the body are still...")
-                            .arg(nextPose_ + 1)
-                            .arg(plan_->poses.size())
-                      : tr("Waiting until the robot and the body are still..."));
-}
-
 void MultiPosePanel::step() {
-  if (!isBusy()) return;
-  const auto state = session_->latestRobotState();
-  if (!state) return fail(tr("The robot stopped reporting its state."));
+  if (!isBusy() || isWorking() || !sequencer_) return;
   if (driving_ && busy_) {
     if (const QString why = busy_(); !why.isEmpty()) return fail(tr("The drive ended: %1.").arg(why));
   }
-  if (state->error_code != 0) {
-    if (driving_) {
-      if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);
-    }
-    return fail(tr("The robot reports error 0x%1.").arg(state->error_code, 0, 16));
-  }
-  switch (phase_) {
-    case Phase::Moving: return stepMoving(*state);
-    case Phase::Settling: return stepSettling(*state);
-    case Phase::Capturing: return stepCapturing(*state);
-    case Phase::Planning:
-    case Phase::Solving:
-    case Phase::Idle: return;
-  }
-}
-
-void MultiPosePanel::stepMoving(const devices::RobotState& state) {
-  const qint64 now = nowMs();
-  const bool atTarget = largestJointChange(state.joints_rad, target_) < kAtTargetRad;
-  if (state.moving) {
-    sawMoving_ = true;
-    stoppedShortMs_ = 0;
-  } else if (atTarget) {
-    return startSettling();
-  } else if (!sawMoving_) {
-    if (now - phaseStartMs_ > kStartTimeoutMs) {
-      const auto robot = session_->sharedRobot();
-      const std::string why = robot ? robot->status().last_error : std::string();
-      return fail(tr("The robot did not start moving to pose %1%2.")
-                      .arg(nextPose_ + 1)
-                      .arg(why.empty() ? QString() : tr(": %1").arg(QString::fromStdString(why))));
-    }
-  } else {
-    if (stoppedShortMs_ == 0) stoppedShortMs_ = now;
-    if (now - stoppedShortMs_ > kStoppedShortMs)
-      return fail(tr("The robot stopped short of pose %1 (%2° from it): stopped by another control?")
-                      .arg(nextPose_ + 1)
-                      .arg(largestJointChange(state.joints_rad, target_) * kDegPerRad, 0, 'f', 2));
-  }
-  if (now - phaseStartMs_ > kMoveTimeoutMs) {
-    if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);
-    fail(tr("Pose %1 was not reached within %2 s; the robot was stopped.").arg(nextPose_ + 1).arg(kMoveTimeoutMs / 1000));
-  }
-}
-
-void MultiPosePanel::stepSettling(const devices::RobotState& state) {
-  const qint64 now = nowMs();
-  if (state.moving || largestJointChange(state.joints_rad, stillJoints_) > kStillJointRad) {
-    stillJoints_ = state.joints_rad;
-    jointsStillSinceMs_ = now;
-    settleProblem_ = tr("the robot's joints are still moving");
-  }
-  const std::string& body = planBody_;
-  const std::string& reference = captureConfig_.reference_body;
   for (const SequencedFrame& f : session_->framesSince(lastSequence_)) {
     lastSequence_ = f.sequence;
-    const auto it = f.frame.bodies.find(body);
-    const auto ref = f.frame.bodies.find(reference);
-    const bool visible = it != f.frame.bodies.end() && it->second && ref != f.frame.bodies.end() && ref->second;
-    if (!visible) {
-      markerReference_.reset();
-      markerStillSinceMs_ = 0;
-      settleProblem_ = tr("the body \"%1\" or the reference W is not visible").arg(QString::fromStdString(body));
-      continue;
-    }
-    // Stillness in the tracker's own frame: W's rotation noise, amplified by the lever to the
-    // body, would hide a small motion in X_WM.
-    const core::Pose& X_KM = it->second->X_KBody;
-    if (!markerReference_) {
-      markerReference_ = X_KM;
-      markerStillSinceMs_ = now;
-      continue;
-    }
-    const core::Deviation d = core::deviationBetween(*markerReference_, X_KM);
-    if (d.position_mm > kMarkerStillMm || d.rotation_rad > kMarkerStillRad) {
-      markerReference_ = X_KM;
-      markerStillSinceMs_ = now;
-      settleProblem_ = tr("the body \"%1\" is still moving").arg(QString::fromStdString(body));
-    }
+    sequencer_->addFrame(f.frame);
   }
-  const qint64 settle = settleMs();
-  if (markerReference_ && now - jointsStillSinceMs_ >= settle && now - markerStillSinceMs_ >= settle) {
-    phase_ = Phase::Capturing;
-    captured_.clear();
-    captureStartStateT_ = state.t_s;
-    freshX_BF_.reset();
-    lastCaptureProgressMs_ = now;
-    setMessage(tr("Capturing %1 frames%2...")
-                   .arg(framesPerPose())
-                   .arg(driving_ ? tr(" at pose %1 of %2").arg(nextPose_ + 1).arg(plan_->poses.size()) : QString()));
-    return;
-  }
-  if (now - phaseStartMs_ > settle + kSettleTimeoutMs)
-    fail(tr("Not settled within %1 s: %2.")
-             .arg((settle + kSettleTimeoutMs) / 1000.0, 0, 'f', 1)
-             .arg(settleProblem_.isEmpty() ? tr("no tracker frames arrive") : settleProblem_));
+  const auto before = sequencer_->phase();
+  const int poseBefore = sequencer_->nextPose();
+  sequencer_->step(nowS(), session_->latestRobotState());
+  takeSamples();
+  if (sequencer_->finished()) return finishSequence();
+  const auto now = sequencer_->phase();
+  if (now == before && sequencer_->nextPose() == poseBefore) return;
+  using SeqPhase = devices::CaptureSequencer::Phase;
+  phase_ = now == SeqPhase::Moving ? Phase::Moving : now == SeqPhase::Settling ? Phase::Settling : Phase::Capturing;
+  const QString at = driving_ ? tr(" at pose %1 of %2").arg(nextPose_ + 1).arg(plan_->poses.size()) : QString();
+  if (now == SeqPhase::Moving) setMessage(tr("Moving to pose %1 of %2...").arg(nextPose_ + 1).arg(plan_->poses.size()));
+  else if (now == SeqPhase::Settling)
+    setMessage(driving_ ? tr("Pose %1 of %2 reached: waiting until the robot and the body are still...")
+                              .arg(nextPose_ + 1)
+                              .arg(plan_->poses.size())
+                        : tr("Waiting until the robot and the body are still..."));
+  else setMessage(tr("Capturing %1 frames%2...").arg(framesPerPose()).arg(at));
+  updateScene();
 }
 
-void MultiPosePanel::stepCapturing(const devices::RobotState& state) {
-  const qint64 now = nowMs();
-  if (state.moving || largestJointChange(state.joints_rad, stillJoints_) > kStillJointRad) {
-    // The robot moved under the capture: nothing of it is kept, settling starts again.
-    startSettling();
-    settleProblem_ = tr("the robot moved during the capture");
-    return;
+// The samples the sequencer has captured since the last look, into the panel's set.
+void MultiPosePanel::takeSamples() {
+  const auto& captured = sequencer_->samples();
+  if (driving_) {
+    nextPose_ = sequencer_->nextPose();
+    progress_->setValue(nextPose_);
   }
-  // A robot state measured during the capture: the pose paired with these frames.
-  if (state.t_s != captureStartStateT_) {
-    if (!state.X_BF)
-      return fail(tr("The robot controller reports no flange pose: a calibration sample needs the controller's own "
-                     "pose of the flange, which the joints alone do not replace. Check the robot connection."));
-    freshX_BF_ = state.X_BF;
-    freshStateT_ = state.t_s;
+  while (sequencerSamples_ < captured.size()) {
+    samples_.samples.push_back(captured[sequencerSamples_++]);
+    emit sampleCaptured(static_cast<int>(samples_.samples.size()));
+    outcomes_.clear();
+    savedPaths_.clear();
+    updateTable();
+    updateObservability();
   }
-  const int wanted = framesPerPose();
-  for (const SequencedFrame& f : session_->framesSince(lastSequence_)) {
-    lastSequence_ = f.sequence;
-    if (static_cast<int>(captured_.size()) >= wanted) break;
-    const auto X_WM = devices::bodyInReference(f.frame, planBody_, captureConfig_.reference_body);
-    if (!X_WM) continue;
-    captured_.push_back(*X_WM);
-    lastCaptureProgressMs_ = now;
-  }
-  if (static_cast<int>(captured_.size()) >= wanted && freshX_BF_) return finishSample();
-  if (now - lastCaptureProgressMs_ > kCaptureTimeoutMs)
-    fail(tr("No usable frame for %1 s: the body \"%2\" or the reference W is out of sight.")
-             .arg(kCaptureTimeoutMs / 1000)
-             .arg(QString::fromStdString(planBody_)));
 }
 
-void MultiPosePanel::finishSample() {
-  std::vector<core::Pose> kept;
-  if (captured_.size() >= 3) {
-    const std::vector<bool> inliers = core::robustInliers(captured_, kMarkerOutlierMads);
-    for (std::size_t i = 0; i < captured_.size(); ++i)
-      if (inliers[i]) kept.push_back(captured_[i]);
-  }
-  if (kept.empty()) kept = captured_;
-  samples_.samples.push_back({*freshX_BF_, core::poseMean(kept), freshStateT_});
-  emit sampleCaptured(static_cast<int>(samples_.samples.size()));
-  outcomes_.clear();
-  savedPaths_.clear();
-  updateTable();
-  updateObservability();
+void MultiPosePanel::finishSequence() {
+  if (sequencer_->phase() == devices::CaptureSequencer::Phase::Failed) return fail(QString::fromStdString(sequencer_->failure()));
+  timer_->stop();
+  phase_ = Phase::Idle;
   if (!driving_) {
-    phase_ = Phase::Idle;
-    timer_->stop();
     setMessage(tr("Sample %1 captured (%2 of %3 frames kept). Move the robot to a posture rotated about another "
                   "axis and capture again, or Solve.")
                    .arg(samples_.samples.size())
-                   .arg(kept.size())
-                   .arg(captured_.size()));
+                   .arg(sequencer_->lastKeptFrames())
+                   .arg(sequencer_->lastCapturedFrames()));
     updateButtons();
     return;
   }
-  ++nextPose_;
-  progress_->setValue(nextPose_);
-  if (nextPose_ < static_cast<int>(plan_->poses.size())) return startMove();
-  phase_ = Phase::Idle;
   driving_ = false;
-  timer_->stop();
   setMessage(tr("All %1 poses captured in %2 s.")
                  .arg(plan_->poses.size())
                  .arg(static_cast<double>(nowMs() - driveStartedMs_) / 1000.0, 0, 'f', 1),
@@ -812,9 +625,7 @@ void MultiPosePanel::fail(const QString& why) {
   const bool wasDriving = driving_;
   const bool wasBusy = isBusy();
   // A drive that cannot go on leaves the robot standing, not finishing a move nobody watches.
-  if (wasDriving && wasBusy) {
-    if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);
-  }
+  if (sequencer_ && sequencer_->running()) sequencer_->cancel(why.toStdString(), devices::StopKind::Immediate);
   timer_->stop();
   phase_ = Phase::Idle;
   driving_ = false;
@@ -954,74 +765,26 @@ void MultiPosePanel::finishSolve(std::vector<MethodOutcome> outcomes) {
   emit solved();
 }
 
-void MultiPosePanel::updateTable() {
-  table_->clearContents();
-  table_->setRowCount(static_cast<int>(outcomes_.size()));
-  for (int row = 0; row < static_cast<int>(outcomes_.size()); ++row) {
-    const MethodOutcome& o = outcomes_[static_cast<std::size_t>(row)];
-    const bool recommended = o.method == core::kDefaultMethod;
-    QStringList cells(Columns, QStringLiteral("—"));
-    cells[MethodCol] = QString::fromUtf8(core::methodName(o.method).data(),
-                                         static_cast<int>(core::methodName(o.method).size()));
-    if (o.result) {
-      const core::CalibrationResult& r = *o.result;
-      const Eigen::Vector3d p = r.X_WB.translation();
-      cells[BaseCol] = QStringLiteral("%1, %2, %3").arg(p.x(), 0, 'f', 2).arg(p.y(), 0, 'f', 2).arg(p.z(), 0, 'f', 2);
-      cells[RotationCol] = rotationText(r.X_WB.linear());
-      cells[ResidualCol] = mmDeg(r.residual_position_rms_mm, r.residual_rotation_rms_rad);
-      cells[UncertaintyCol] = mmDeg(r.uncertainty_position_mm, r.uncertainty_rotation_rad);
-      if (r.holdout)
-        cells[HoldoutCol] = tr("%1 (%2 folds)").arg(mmDeg(r.holdout->position_rms_mm, r.holdout->rotation_rms_rad)).arg(r.holdout->folds);
-      if (r.mount_check) cells[MountCol] = mmDeg(r.mount_check->position_mm, r.mount_check->rotation_rad);
-      QString status = recommended ? tr("recommended") : tr("solved");
-      if (!r.outliers.empty()) status += tr(", %n outlier(s)", nullptr, static_cast<int>(r.outliers.size()));
-      for (const std::string& w : r.warnings) status += tr("; warning: %1").arg(QString::fromStdString(w));
-      cells[StatusCol] = status;
-    } else {
-      cells[StatusCol] = tr("refused: %1").arg(o.refusal);
-    }
-    for (int col = 0; col < Columns; ++col) {
-      auto* item = new QTableWidgetItem(cells[col]);
-      item->setToolTip(cells[col]);
-      if (recommended) {
-        QFont font = item->font();
-        font.setBold(true);
-        item->setFont(font);
-        item->setBackground(QColor(46, 158, 68, 70));
-      } else if (!o.result) {
-        item->setForeground(QColor(210, 48, 48));
-      }
-      table_->setItem(row, col, item);
-    }
-  }
-  table_->resizeColumnsToContents();
-}
+void MultiPosePanel::updateTable() { table_->setOutcomes(outcomes_); }
 
 std::optional<core::Method> MultiPosePanel::selectedMethod() const {
-  const auto rows = table_->selectionModel()->selectedRows();
-  if (rows.isEmpty()) return std::nullopt;
-  const int row = rows.first().row();
+  const int row = table_->selectedRow();
   if (row < 0 || row >= static_cast<int>(outcomes_.size())) return std::nullopt;
   return outcomes_[static_cast<std::size_t>(row)].method;
 }
 
 std::optional<core::CalibrationResult> MultiPosePanel::selectedResult() const {
-  const auto rows = table_->selectionModel()->selectedRows();
-  if (rows.isEmpty()) return std::nullopt;
-  const int row = rows.first().row();
+  const int row = table_->selectedRow();
   if (row < 0 || row >= static_cast<int>(outcomes_.size())) return std::nullopt;
   return outcomes_[static_cast<std::size_t>(row)].result;
 }
 
-void MultiPosePanel::selectMethod(core::Method method) {
-  for (int row = 0; row < static_cast<int>(outcomes_.size()); ++row)
-    if (outcomes_[static_cast<std::size_t>(row)].method == method) table_->selectRow(row);
-}
+void MultiPosePanel::selectMethod(core::Method method) { table_->selectMethod(method); }
 
 bool MultiPosePanel::save() {
   const auto result = selectedResult();
   if (!result) return false;
-  const int row = table_->selectionModel()->selectedRows().first().row();
+  const int row = table_->selectedRow();
   QString error;
   const QString path = store_->save(*result, &error);
   if (path.isEmpty()) {
@@ -1037,7 +800,7 @@ bool MultiPosePanel::save() {
 bool MultiPosePanel::apply() {
   const auto result = selectedResult();
   if (!result) return false;
-  const int row = table_->selectionModel()->selectedRows().first().row();
+  const int row = table_->selectedRow();
   const QString path = savedPaths_.count(row) ? savedPaths_[row] : QString();
   store_->apply(*result, path);
   setMessage(path.isEmpty() ? tr("Applied %1 (not saved yet).").arg(QString::fromStdString(result->method))
@@ -1068,8 +831,7 @@ void MultiPosePanel::updateButtons() {
   clear_->setEnabled(!busy && !samples_.samples.empty());
   for (QWidget* w : std::initializer_list<QWidget*>{poses_, frames_, settle_, speed_, body_}) w->setEnabled(!busy);
   const auto result = selectedResult();
-  const auto rows = table_->selectionModel()->selectedRows();
-  const bool saved = !rows.isEmpty() && savedPaths_.count(rows.first().row());
+  const bool saved = table_->selectedRow() >= 0 && savedPaths_.count(table_->selectedRow());
   save_->setEnabled(!busy && result.has_value() && !saved);
   apply_->setEnabled(!busy && result.has_value());
 }

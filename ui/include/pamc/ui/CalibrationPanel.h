@@ -7,17 +7,23 @@
 // calibration (the active one, else the newest saved). Save writes a new file into the history
 // (CalibrationStore); Apply makes the result active.
 //
-// Capture aborts, with the reason shown, when the robot moves, a body stays out of sight, or a
-// device disconnects. GUI thread only.
+// The capture is devices::CaptureSequencer in place (the sequence `pamc-cli capture` runs): each
+// frame paired with the controller's reported flange pose, checked at every frame against the
+// model's forward kinematics of the reported joints times robot_tool_in_flange. Capture aborts,
+// with the reason shown, when the robot moves, the controller's pose disagrees with the model
+// beyond robot_pose_tolerance (both poses named) or is missing, a body stays out of sight, or a
+// device disconnects. The samples carry crbm_tolerance when configured. GUI thread only.
 
 #include "pamc/core/CalibrationResult.h"
 #include "pamc/core/Samples.h"
 #include "pamc/core/StudioConfig.h"
+#include "pamc/devices/capture/CaptureSequencer.h"
 
 #include <QDockWidget>
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 
 class QLabel;
@@ -80,8 +86,7 @@ class CalibrationPanel : public QDockWidget {
   core::StudioConfig captureConfig_;
   core::SampleSet samples_;
   std::uint64_t lastSequence_ = 0;
-  std::vector<double> startJoints_;
-  qint64 lastProgressMs_ = 0;
+  std::unique_ptr<devices::CaptureSequencer> sequencer_;  // the capture in progress (in place, every frame a sample)
   qint64 startedMs_ = 0;
   bool capturing_ = false;
 

@@ -24,8 +24,10 @@
 // Stop ends the drive at once (an immediate stop to the robot) and keeps the samples taken;
 // Drive resumes with the next pose not yet captured. A device that disconnects, a robot error, a
 // robot that stops short of its target or a body that stays out of sight ends the drive with the
-// reason shown; the samples taken stay. The drive runs from a GUI-thread timer that polls the
-// session: the GUI never waits on a device. Planning and solving run on a worker thread (they
+// reason shown; the samples taken stay. The drive itself is devices::CaptureSequencer (the same
+// sequence `pamc-cli capture` runs: moves, stillness, frames, the controller's pose checked against
+// the model at every frame), stepped by a GUI-thread timer that feeds it the session's frames and
+// robot state: the GUI never waits on a device. The results are a MethodResultsTable. Planning and solving run on a worker thread (they
 // take seconds) with their progress shown (which method, n of m); Cancel stops a solve between
 // methods and keeps nothing of it, and the GUI stays responsive meanwhile. The QObject API is GUI
 // thread only; the worker sees copies of the samples and the request, never the panel.
@@ -37,6 +39,8 @@
 #include "pamc/core/handeye/Observability.h"
 #include "pamc/core/handeye/PosePlanner.h"
 #include "pamc/devices/Robot.h"
+#include "pamc/devices/capture/CaptureSequencer.h"
+#include "pamc/ui/MethodResultsTable.h"
 
 #include <QDockWidget>
 #include <QFutureWatcher>
@@ -44,6 +48,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -53,7 +58,6 @@ class QLabel;
 class QProgressBar;
 class QPushButton;
 class QSpinBox;
-class QTableWidget;
 class QTimer;
 
 namespace pamc::ui {
@@ -69,12 +73,7 @@ class MultiPosePanel : public QDockWidget {
   // Planning and Solving: the worker thread computes; the others: a drive or a capture.
   enum class Phase { Idle, Planning, Solving, Moving, Settling, Capturing };
 
-  // One method's answer to the samples, or why it refused them.
-  struct MethodOutcome {
-    core::Method method = core::Method::Ml;
-    std::optional<core::CalibrationResult> result;
-    QString refusal;
-  };
+  using MethodOutcome = pamc::ui::MethodOutcome;
 
   // scene (may be null) gets the planned poses; config is read when planning and capturing.
   MultiPosePanel(DeviceSession* session, CalibrationStore* store, SceneModel* scene,
@@ -153,12 +152,11 @@ class MultiPosePanel : public QDockWidget {
   // every move is clear.
   QString pathProblem(const std::vector<double>& from, int firstPose, int moves = -1) const;
   void step();
-  void stepMoving(const devices::RobotState& state);
-  void stepSettling(const devices::RobotState& state);
-  void stepCapturing(const devices::RobotState& state);
-  void startMove();
-  void startSettling();
-  void finishSample();
+  // A sequence for the marker body with the panel's settings: averaged samples, settling.
+  std::unique_ptr<devices::CaptureSequencer> makeSequencer();
+  void startSequencer();
+  void takeSamples();
+  void finishSequence();
   void fail(const QString& why);
   void setMessage(const QString& text, const char* colour = nullptr);
   void updateObservability();
@@ -194,7 +192,7 @@ class MultiPosePanel : public QDockWidget {
   QLabel* message_;
   QLabel* planInfo_;
   QLabel* observabilityLabel_;
-  QTableWidget* table_;
+  MethodResultsTable* table_;
   QTimer* timer_;
   QFutureWatcher<PlanOutcome>* planWatcher_ = nullptr;
   QFutureWatcher<std::vector<MethodOutcome>>* solveWatcher_ = nullptr;
@@ -212,21 +210,9 @@ class MultiPosePanel : public QDockWidget {
   Phase phase_ = Phase::Idle;
   bool driving_ = false;
   int nextPose_ = 0;
-  std::vector<double> target_;
-  bool sawMoving_ = false;
-  qint64 phaseStartMs_ = 0;
-  qint64 stoppedShortMs_ = 0;
+  std::unique_ptr<devices::CaptureSequencer> sequencer_;
+  std::size_t sequencerSamples_ = 0;  // of the sequencer's samples, those already in samples_
   std::uint64_t lastSequence_ = 0;
-  std::vector<double> stillJoints_;
-  qint64 jointsStillSinceMs_ = 0;
-  std::optional<core::Pose> markerReference_;  // X_KM the stillness is measured against
-  qint64 markerStillSinceMs_ = 0;
-  QString settleProblem_;
-  std::vector<core::Pose> captured_;  // X_WM of the frames of the sample being captured
-  double captureStartStateT_ = 0.0;
-  std::optional<core::Pose> freshX_BF_;
-  double freshStateT_ = 0.0;
-  qint64 lastCaptureProgressMs_ = 0;
   qint64 driveStartedMs_ = 0;
 };
 
