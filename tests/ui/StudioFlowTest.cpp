@@ -12,6 +12,7 @@
 #include "pamc/ui/DevicePanel.h"
 #include "pamc/ui/DeviceSession.h"
 #include "pamc/ui/MainWindow.h"
+#include "pamc/ui/MultiPosePanel.h"
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/Studio.h"
 #include "pamc/ui/TeleopPanel.h"
@@ -199,6 +200,37 @@ TEST_F(StudioFlow, CalibrationRefusesAMovingRobotAndCanBeCancelled) {
   EXPECT_TRUE(panel->message().contains(QStringLiteral("Cancelled")));
   EXPECT_FALSE(panel->result());
   EXPECT_FALSE(child<QPushButton>(&window, "calibrationSave")->isEnabled());
+}
+
+// One source of the robot pose: the configuration says the controller has a 30 mm tool frame
+// set, the simulated controller reports its flange. Both captures (PAMC and the multi-pose
+// wizard's "Capture here") refuse, naming the controller's pose and the model's; with the
+// configuration right again the PAMC capture works.
+TEST_F(StudioFlow, CapturesRefuseAControllerPoseThatDisagreesWithTheModel) {
+  const core::StudioConfig right = studio->config();
+  core::StudioConfig wrong = right;
+  wrong.X_F_tool = core::makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 30.0});
+  studio->setConfig(wrong);
+  auto* panel = studio->calibrationPanel();
+  panel->setFrameCount(10);
+  EXPECT_FALSE(calibrate());
+  const QString why = panel->message();
+  std::printf("PAMC capture refused: %s\n", why.toUtf8().constData());
+  EXPECT_TRUE(why.contains(QStringLiteral("controller's flange pose ("))) << why.toStdString();
+  EXPECT_TRUE(why.contains(QStringLiteral("the model's ("))) << why.toStdString();
+  EXPECT_TRUE(why.contains(QStringLiteral("robot_tool_in_flange"))) << why.toStdString();
+  EXPECT_FALSE(panel->result());
+
+  MultiPosePanel* multi = studio->multiPosePanel();
+  multi->setSettleMs(100);
+  ASSERT_TRUE(multi->captureHere()) << multi->message().toStdString();
+  ASSERT_TRUE(waitFor([&] { return !multi->isBusy(); }, 10000));
+  EXPECT_TRUE(multi->samples().samples.empty());
+  EXPECT_TRUE(multi->message().contains(QStringLiteral("controller's flange pose ("))) << multi->message().toStdString();
+
+  studio->setConfig(right);
+  ASSERT_TRUE(calibrate()) << panel->message().toStdString();
+  EXPECT_LT(core::deviationBetween(panel->result()->X_WB, trueX_WB()).position_mm, 3.0);
 }
 
 TEST_F(StudioFlow, TeleoperationFollowsTheStateMachine) {
