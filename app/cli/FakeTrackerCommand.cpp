@@ -98,6 +98,7 @@ int runFakeTracker(const std::vector<std::string>& args) {
   std::signal(SIGTERM, onTrackerSignal);
   const auto t0 = std::chrono::steady_clock::now();
   double placed_t = -1e300;
+  bool mismatch_reported = false;
   while (!g_interrupted &&
          (duration <= 0 || std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < duration)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(followed ? 2 : 20));
@@ -106,9 +107,16 @@ int runFakeTracker(const std::vector<std::string>& args) {
     if (!state || state->t_s == placed_t) continue;
     placed_t = state->t_s;
     const Eigen::Map<const core::JointVector> q(state->joints_rad.data(), static_cast<Eigen::Index>(state->joints_rad.size()));
-    studio->withStudio([&](devices::SimulatedStudio& s) {
-      if (q.size() == s.robotModel().dof() && q.allFinite()) s.placeRobot(q);
+    const bool placed = studio->withStudio([&](devices::SimulatedStudio& s) {
+      if (q.size() != s.robotModel().dof() || !q.allFinite()) return false;
+      s.placeRobot(q);
+      return true;
     });
+    if (!placed && !mismatch_reported) {
+      mismatch_reported = true;
+      std::cerr << "pamc-cli: fake-tracker --follow-robot: " << followed->describe() << " reports "
+                << state->joints_rad.size() << " joints (or non-finite ones) that do not fit the simulated arm; not followed\n";
+    }
   }
   if (followed) followed->stop();
   if (tracker) tracker->stop();

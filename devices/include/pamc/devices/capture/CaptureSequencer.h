@@ -84,7 +84,7 @@ class CaptureSequencer {
   // Captures at the robot's current posture (state: the newest robot state): nothing is commanded.
   void startHere(double now_s, const RobotState& state);
   // Drives through poses[first..] (joint vectors of the configured model) with robot; collision
-  // (may be null, must outlive the drive) re-checks every move from the reported joints.
+  // (may be null) re-checks every move from the reported joints just before it is commanded.
   void startDrive(std::shared_ptr<Robot> robot, std::vector<core::JointVector> poses, int first,
                   std::shared_ptr<const core::CollisionModel> collision, double now_s, const RobotState& state);
 
