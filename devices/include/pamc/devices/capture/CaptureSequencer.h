@@ -34,6 +34,7 @@
 //   seq.samples();  seq.failure();
 // Threading: not thread-safe; one thread at a time. It never blocks and never waits on a device.
 
+#include "pamc/core/Units.h"
 #include "pamc/core/Samples.h"
 #include "pamc/core/handeye/PosePlanner.h"
 #include "pamc/core/StudioConfig.h"
@@ -67,10 +68,10 @@ struct CaptureOptions {
   double start_timeout_s = 3.0;       // a commanded move that never starts
   double stopped_short_s = 0.6;       // not moving, not at the target, for this long
   double state_timeout_s = 2.0;       // no new robot state for this long: failed
-  double still_joint_rad = 0.05 * 0.017453292519943295;  // joint motion that counts as moving
-  double at_target_rad = 0.3 * 0.017453292519943295;     // a planned pose counts as reached
+  double still_joint_rad = 0.05 * core::kRadPerDeg;  // joint motion that counts as moving
+  double at_target_rad = 0.3 * core::kRadPerDeg;     // a planned pose counts as reached
   double still_body_mm = 1.0;         // body motion in the tracker frame K, frame to frame
-  double still_body_rad = 0.3 * 0.017453292519943295;
+  double still_body_rad = 0.3 * core::kRadPerDeg;
   double outlier_mads = 4.0;          // frames of one averaged sample against their medoid
 };
 

@@ -16,6 +16,7 @@
 // (SimulatedDevices.h) drives one on a thread behind the Tracker and Robot interfaces.
 // Threading: not thread-safe; one thread at a time.
 
+#include "pamc/core/Units.h"
 #include "pamc/core/Geometry.h"
 #include "pamc/core/kinematics/SerialChain.h"
 #include "pamc/devices/Robot.h"
@@ -41,18 +42,18 @@ inline constexpr const char* kGripperBody = "gripper";
 struct SimulatedTrackerConfig {
   double rate_hz = 300.0;
   double noise_mm = 0.1;                       // per axis, one sigma, in the body frame
-  double noise_rad = 0.05 * 0.017453292519943295;
+  double noise_rad = 0.05 * core::kRadPerDeg;
   double latency_s = 0.004;                    // acquisition to delivery
   double occlusions_per_s = 0.2;               // per body; 0 disables
   double occlusion_mean_s = 0.15;
   double glitches_per_s = 0.02;                // per body; 0 disables
   double glitch_mm = 4.0;                      // a marker mismatch moves the pose this far
-  double glitch_rad = 3.0 * 0.017453292519943295;
+  double glitch_rad = 3.0 * core::kRadPerDeg;
 };
 
 struct SimulatedRobotConfig {
   std::string model = "rm65b";                 // core::robotModelByName
-  double encoder_noise_rad = 0.002 * 0.017453292519943295;  // per joint, one sigma
+  double encoder_noise_rad = 0.002 * core::kRadPerDeg;  // per joint, one sigma
   std::vector<double> initial_joints_rad;      // empty: a comfortable posture
 };
 
@@ -65,7 +66,7 @@ struct SimulatedStudioConfig {
   double base_jitter_rad = 0.1;
   core::Pose X_FTc_design;         // the CRBM mount as designed (the paper's (0, 100, -3.5) mm)
   double crbm_error_mm = 0.05;     // manufacturing error of the real mount: size of the offset
-  double crbm_error_rad = 0.05 * 0.017453292519943295;
+  double crbm_error_rad = 0.05 * core::kRadPerDeg;
   core::Pose X_FT;                 // camera on the flange
   core::Pose X_FM;                 // GRBM on the flange (unknown to multi-pose calibration)
   bool grbm_mounted = false;
