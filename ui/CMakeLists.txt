@@ -35,6 +35,7 @@ add_library(pamc_ui
   include/pamc/ui/MultiPosePanel.h
   include/pamc/ui/Studio.h
   include/pamc/ui/TeleopPanel.h
+  include/pamc/ui/Theme.h
   src/CalibrationPanel.cpp
   src/CalibrationStore.cpp
   src/ComparisonPanel.cpp
@@ -45,6 +46,7 @@ add_library(pamc_ui
   src/RobotPose.h
   src/Studio.cpp
   src/TeleopPanel.cpp
+  src/Theme.cpp
   include/pamc/ui/DemoScene.h
   include/pamc/ui/MainWindow.h
   include/pamc/ui/SceneModel.h

@@ -13,6 +13,7 @@
 #include <QObject>
 #include <QTimer>
 
+#include <algorithm>
 #include <memory>
 
 namespace pamc::studio {
@@ -69,7 +70,8 @@ void showMultiPose(ui::Studio& studio, ui::MainWindow& window, std::function<voi
     done(error);
   };
   connections->push_back(QObject::connect(panel, &ui::MultiPosePanel::solved, panel, [panel, &window, finish] {
-    window.resizeDocks({panel}, {760}, Qt::Horizontal);  // room for the table's columns
+    // Room for the table's columns, and still for the 3D view on a laptop screen.
+    window.resizeDocks({panel}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);
     finish(QString());
   }));
   connections->push_back(QObject::connect(panel, &ui::MultiPosePanel::driveFinished, panel, [panel, finish](bool ok) {

@@ -43,7 +43,11 @@ std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, in
   const QCommandLineOption history(QStringLiteral("history"),
                                    QStringLiteral("Folder where calibrations are saved (one new file per save)."),
                                    QStringLiteral("dir"));
-  parser.addOptions({sim, tracker, robot, config, history});
+  const QCommandLineOption theme(QStringLiteral("theme"),
+                                 QStringLiteral("Colours: dark (the default) or light; the choice is kept (also in "
+                                                "View > Dark Theme)."),
+                                 QStringLiteral("name"));
+  parser.addOptions({sim, tracker, robot, config, history, theme});
 
   if (!parser.parse(arguments)) {
     std::fprintf(stderr, "pamc-studio: %s\nTry 'pamc-studio --help'.\n", qPrintable(parser.errorText()));
@@ -107,6 +111,15 @@ std::optional<StudioOptions> parseStudioOptions(const QStringList& arguments, in
   options.historyFolder = value(history, "history");
   for (const auto* v : {&options.trackerUri, &options.robotUri, &options.configPath, &options.historyFolder}) {
     if (*v && (*v)->isEmpty()) {
+      exitCode = 2;
+      return std::nullopt;
+    }
+  }
+  if (parser.isSet(theme)) {
+    options.theme = ui::themeFromName(parser.value(theme));
+    if (!options.theme) {
+      std::fprintf(stderr, "pamc-studio: --theme: unknown theme '%s' (known: dark, light)\n",
+                   qPrintable(parser.value(theme).trimmed()));
       exitCode = 2;
       return std::nullopt;
     }

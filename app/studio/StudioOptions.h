@@ -1,6 +1,8 @@
 #pragma once
 // pamc-studio's command line, parsed once in main() before anything is shown.
 
+#include "pamc/ui/Theme.h"
+
 #include <QString>
 #include <QStringList>
 
@@ -16,6 +18,7 @@ struct StudioOptions {
   std::optional<QString> robotUri;        // --robot URI
   std::optional<QString> configPath;      // --config FILE (pamc-studio/1)
   std::optional<QString> historyFolder;   // --history DIR
+  std::optional<ui::Theme> theme;         // --theme dark|light
   int screenshotTimeoutMs = 20000;        // give up when no 3D frame came by then
 };
 

@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   startup.robotUri = options->robotUri;
   startup.studioConfigPath = options->configPath;
   startup.historyFolder = options->historyFolder;
+  startup.theme = options->theme;
   pamc::ui::Studio studio(&window, startup);
   studio.start();
   window.show();

@@ -7,6 +7,7 @@ pamc_add_test(pamc-ui-tests ui
   SOURCES
     OffscreenTestMain.cpp
     DemoSceneTest.cpp
+    MainWindowLayoutTest.cpp
     MainWindowTest.cpp
     MultiPoseFlowTest.cpp
     SceneModelTest.cpp

@@ -2,7 +2,9 @@
 // options are refused with exit code 2, --help succeeds, and --screenshot works even without
 // OpenGL (the picture then shows the fallback).
 
+#include <QGuiApplication>
 #include <QImage>
+#include <QScreen>
 #include <QFile>
 #include <QProcess>
 #include <QProcessEnvironment>
@@ -28,6 +30,9 @@ TEST(StudioCommandLine, RefusesUnknownOptionsAndArguments) {
   run = runStudio({QStringLiteral("--sim"), QStringLiteral("--tracker"), QStringLiteral("igtl://127.0.0.1:18944")});
   EXPECT_EQ(run.exitCode, 2) << run.output;
   EXPECT_NE(run.output.find("--sim cannot be combined"), std::string::npos) << run.output;
+  run = runStudio({QStringLiteral("--theme"), QStringLiteral("purple")});
+  EXPECT_EQ(run.exitCode, 2) << run.output;
+  EXPECT_NE(run.output.find("unknown theme 'purple'"), std::string::npos) << run.output;
   run = runStudio({QStringLiteral("--robot"), QStringLiteral(" ")});
   EXPECT_EQ(run.exitCode, 2) << run.output;
   EXPECT_NE(run.output.find("--robot needs a value"), std::string::npos) << run.output;
@@ -36,7 +41,7 @@ TEST(StudioCommandLine, RefusesUnknownOptionsAndArguments) {
 TEST(StudioCommandLine, HelpListsTheScreenshotOption) {
   const StudioRun run = runStudio({QStringLiteral("--help")});
   EXPECT_EQ(run.exitCode, 0) << run.output;
-  for (const char* option : {"--screenshot", "--sim", "--tracker", "--robot", "--config", "--history"})
+  for (const char* option : {"--screenshot", "--sim", "--tracker", "--robot", "--config", "--history", "--theme"})
     EXPECT_NE(run.output.find(option), std::string::npos) << option << "\n" << run.output;
 }
 
@@ -64,7 +69,9 @@ TEST(StudioCommandLine, ScreenshotWorksWithoutOpenGL) {
   ASSERT_EQ(run.exitCode, 0) << run.output;
   const QImage image(path);
   ASSERT_FALSE(image.isNull());
-  EXPECT_GE(image.width(), 1000);
+  // The window opens on all of the screen's available area (offscreen: 800x600), no larger.
+  const QRect available = QGuiApplication::primaryScreen()->availableGeometry();
+  EXPECT_EQ(image.size(), available.size().boundedTo(QSize(1600, 1000)));
 
   const StudioRun unwritable = runStudio({QStringLiteral("--screenshot"), dir.filePath(QStringLiteral("missing/x.png"))});
   EXPECT_EQ(unwritable.exitCode, 1) << unwritable.output;

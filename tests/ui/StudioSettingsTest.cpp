@@ -1,5 +1,5 @@
-// What pamc-studio keeps between runs (QSettings: layout, last URIs, frame count, the active
-// calibration) and the studio configuration file: opened, saved, and refused with the key's name.
+// What pamc-studio keeps between runs (QSettings: layout, theme, last URIs, frame count, the
+// active calibration; a layout of another version or larger than the screen is not taken as it is) and the studio configuration file: opened, saved, and refused with the key's name.
 
 #include "pamc/core/Formats.h"
 #include "pamc/core/StudioConfig.h"
@@ -7,21 +7,26 @@
 #include "pamc/ui/CalibrationStore.h"
 #include "pamc/ui/DevicePanel.h"
 #include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/DeviationChart.h"
 #include "pamc/ui/MainWindow.h"
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/Studio.h"
 #include "pamc/ui/TeleopPanel.h"
 
 #include <QAction>
+#include <QApplication>
 #include <QCoreApplication>
 #include <QDir>
 #include <QFile>
 #include <QFileInfo>
 #include <QLabel>
+#include <QPushButton>
+#include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QToolBar>
 
 #include <gtest/gtest.h>
 
@@ -58,10 +63,13 @@ TEST(StudioSettings, LayoutSourcesFrameCountAndActiveCalibrationSurviveARestart)
     window.show();
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
     studio->calibrationPanel()->setFrameCount(12);
-    window.resize(1400, 900);
+    // Smaller than the screen it opened on (it opens on all of a small one).
+    window.resize(window.screen()->availableGeometry().size() - QSize(120, 80));
     size = window.size();
-    ASSERT_NE(size, QSize(1280, 800));
     studio->teleopPanel()->hide();
+    window.addDockWidget(Qt::RightDockWidgetArea, studio->deviationChart());
+    window.safetyStrip()->hide();  // not possible from the UI; the next start shows it anyway
+    window.setTheme(Theme::Light);
 
     core::CalibrationResult result;
     result.method = "pamc";
@@ -84,6 +92,17 @@ TEST(StudioSettings, LayoutSourcesFrameCountAndActiveCalibrationSurviveARestart)
     EXPECT_EQ(studio->session()->trackerUri(), QStringLiteral("sim://"));
     EXPECT_EQ(window.size(), size);
     EXPECT_FALSE(studio->teleopPanel()->isVisible()) << "dock state not restored";
+    EXPECT_EQ(window.dockWidgetArea(studio->deviationChart()), Qt::RightDockWidgetArea) << "dock state not restored";
+    EXPECT_TRUE(window.safetyStrip()->isVisible()) << "the emergency stop's strip was restored hidden";
+    EXPECT_TRUE(studio->teleopPanel()->emergencyStopButton()->isVisible());
+    EXPECT_EQ(window.theme(), Theme::Light) << "the theme chosen was not kept";
+    EXPECT_GT(QApplication::palette().color(QPalette::Window).lightness(), 180);
+    // View > Reset Layout: the default arrangement again (the size stays).
+    window.findChild<QAction*>(QStringLiteral("actionResetLayout"))->trigger();
+    EXPECT_TRUE(studio->teleopPanel()->isVisible());
+    EXPECT_EQ(window.dockWidgetArea(studio->deviationChart()), Qt::BottomDockWidgetArea);
+    EXPECT_EQ(window.size(), size);
+    window.setTheme(Theme::Dark);
     ASSERT_TRUE(studio->calibrations()->active());
     EXPECT_EQ(studio->calibrations()->active()->path, savedPath);
     const auto X_WB = window.sceneModel()->frame("B");
@@ -92,6 +111,43 @@ TEST(StudioSettings, LayoutSourcesFrameCountAndActiveCalibrationSurviveARestart)
     EXPECT_TRUE(window.statusBar()->findChild<QLabel*>(QStringLiteral("CalibrationStatus"))->text().contains(
         QFileInfo(savedPath).fileName()));
   }
+}
+
+TEST(StudioSettings, ALayoutOfAnotherVersionOrTooLargeForTheScreenIsNotTakenAsItIs) {
+  SettingsSandbox sandbox;
+  ASSERT_TRUE(sandbox.dir.isValid());
+  const QString history = sandbox.dir.filePath(QStringLiteral("history"));
+  QByteArray geometry;
+  {
+    // A layout as the version before this one saved it, of a window larger than the screen.
+    MainWindow old;
+    StudioStartup startup;
+    startup.useSettings = false;
+    startup.historyFolder = history;
+    auto* studio = new Studio(&old, startup);
+    old.setGeometry(QRect(QPoint(0, 0), old.screen()->availableGeometry().size() + QSize(900, 300)));
+    studio->teleopPanel()->hide();
+    geometry = old.saveGeometry();
+    QSettings settings;
+    settings.setValue(QStringLiteral("window/geometry"), geometry);
+    settings.setValue(QStringLiteral("window/state"), old.saveState(MainWindow::kLayoutVersion - 1));
+  }
+  MainWindow window;
+  StudioStartup startup;
+  startup.historyFolder = history;
+  auto* studio = new Studio(&window, startup);
+  studio->start();
+  window.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
+  QTest::qWait(50);
+  EXPECT_TRUE(studio->teleopPanel()->isVisible()) << "an old version's layout was restored";
+  EXPECT_TRUE(window.screen()->availableGeometry().contains(window.frameGeometry()));
+  // The same geometry with a layout of this version: restored, but inside the screen.
+  EXPECT_TRUE(window.restoreLayout(geometry, window.saveLayoutState()));
+  QTest::qWait(50);
+  EXPECT_TRUE(window.screen()->availableGeometry().contains(window.frameGeometry()))
+      << window.width() << "x" << window.height();
+  EXPECT_FALSE(window.restoreLayout(geometry, QByteArray("not a layout")));
 }
 
 TEST(StudioSettings, StudioConfigurationOpensSavesAndRefusesBadFilesByKey) {

@@ -277,6 +277,7 @@ TEST_F(TeleopSafety, TheStudioWritesTheSessionsEventLogAndTheHaltsAreReadFromIt)
   const QRect shown = halts->visualItemRect(halts->item(0));
   EXPECT_LE(shown.width(), halts->viewport()->width());
   EXPECT_GE(shown.height(), 2 * halts->fontMetrics().height()) << "one line, cut at the list's edge";
+  EXPECT_EQ(halts->item(0)->toolTip(), halts->item(0)->text()) << "the full line is not in the tooltip";
 
   // The loop records into the same file: an emergency stop while armed is there, and listed.
   ASSERT_TRUE(studio->session()->connectRobot(QStringLiteral("sim://")));

@@ -2,12 +2,14 @@
 
 #include "pamc/ui/CalibrationStore.h"
 #include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/Theme.h"
 
 #include "RobotPose.h"
 
 #include <QChart>
 #include <QChartView>
 #include <QElapsedTimer>
+#include <QEvent>
 #include <QLabel>
 #include <QLineSeries>
 #include <QPen>
@@ -119,6 +121,7 @@ DeviationChart::DeviationChart(DeviceSession* session, CalibrationStore* store,
   status_->setWordWrap(true);
   layout->addWidget(status_);
   setWidget(body);
+  styleChart(*d->chart, palette());
 
   d->clock.start();
   const core::StudioConfig initial = config_();
@@ -140,8 +143,16 @@ double DeviationChart::rotationThresholdDeg() const { return d->rotationThreshol
 QString DeviationChart::statusText() const { return status_->text(); }
 QChart* DeviationChart::chart() const { return d->chart; }
 
-void DeviationChart::setStatus(const QString& text, const char* colour) {
-  status_->setStyleSheet(colour ? QStringLiteral("color: %1;").arg(QLatin1String(colour)) : QString());
+void DeviationChart::changeEvent(QEvent* event) {
+  QDockWidget::changeEvent(event);
+  // The chart is drawn on a graphics scene: it follows a new palette (theme) only when told.
+  if (event->type() == QEvent::PaletteChange || event->type() == QEvent::ApplicationPaletteChange)
+    styleChart(*d->chart, palette());
+}
+
+void DeviationChart::setStatus(const QString& text, std::optional<Signal> colour) {
+  const QString sheet = colour ? QStringLiteral("color: %1;").arg(signalColourName(*colour, palette())) : QString();
+  if (status_->styleSheet() != sheet) status_->setStyleSheet(sheet);
   status_->setText(text);
 }
 
@@ -164,9 +175,9 @@ void DeviationChart::sample() {
   if (!store_->active()) return setStatus(tr("No calibration active: nothing to compare."));
   if (!config.drift_body) return setStatus(tr("No drift body in the studio configuration."));
   const auto state = session_->latestRobotState();
-  if (!state) return setStatus(tr("No robot state: nothing to predict the body from."), "#c08a00");
+  if (!state) return setStatus(tr("No robot state: nothing to predict the body from."), Signal::Warning);
   const std::optional<core::Pose> X_BF = flangeInBase(*state, config);
-  if (!X_BF) return setStatus(tr("The robot state has no flange pose and its joints do not fit the model."), "#c08a00");
+  if (!X_BF) return setStatus(tr("The robot state has no flange pose and its joints do not fit the model."), Signal::Warning);
   const core::Pose X_WM_predicted = store_->active()->result.X_WB * *X_BF * config.X_F_drift.value_or(config.X_FTc);
   // The mean pose of the tick's frames: W's rotation noise, times the lever to the body, would
   // otherwise show as a millimetre of jitter per frame.
@@ -175,7 +186,7 @@ void DeviationChart::sample() {
     if (const auto X_WM = devices::bodyInReference(f.frame, *config.drift_body, config.reference_body))
       seen.push_back(*X_WM);
   const QString body = QString::fromStdString(*config.drift_body);
-  if (seen.empty()) return setStatus(tr("\"%1\" or the reference W not in sight.").arg(body), "#c08a00");
+  if (seen.empty()) return setStatus(tr("\"%1\" or the reference W not in sight.").arg(body), Signal::Warning);
   latest_ = core::deviationBetween(core::poseMean(seen), X_WM_predicted);
   d->position->append(now, latest_->position_mm);
   d->rotation->append(now, latest_->rotation_rad * kDegPerRad);
@@ -188,7 +199,7 @@ void DeviationChart::sample() {
                            .arg(d->positionThreshold, 0, 'f', 1)
                            .arg(d->rotationThreshold, 0, 'f', 1)
                            .arg(over ? tr(": ABOVE THRESHOLD, the calibration does not hold") : QString());
-  setStatus(text, over ? "#d23030" : nullptr);
+  setStatus(text, over ? std::optional(Signal::Danger) : std::nullopt);
 }
 
 }  // namespace pamc::ui

@@ -1,6 +1,7 @@
 #include "pamc/ui/DevicePanel.h"
 
 #include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/Theme.h"
 
 #include <QComboBox>
 #include <QFormLayout>
@@ -25,14 +26,14 @@ QString linkText(devices::Link link) {
   return {};
 }
 
-QString linkColour(devices::Link link) {
+Signal linkSignal(devices::Link link) {
   switch (link) {
-    case devices::Link::Connected: return QStringLiteral("#2e9e44");
-    case devices::Link::Connecting: return QStringLiteral("#c08a00");
-    case devices::Link::Failed: return QStringLiteral("#d23030");
+    case devices::Link::Connected: return Signal::Good;
+    case devices::Link::Connecting: return Signal::Warning;
+    case devices::Link::Failed: return Signal::Danger;
     case devices::Link::Disconnected: break;
   }
-  return QStringLiteral("#808080");
+  return Signal::Neutral;
 }
 
 }  // namespace
@@ -82,6 +83,7 @@ QWidget* DevicePanel::makeRow(Row& row, const QString& title, const QString& pre
   row.button = new QPushButton(tr("Connect"), box);
   row.button->setObjectName(prefix + QStringLiteral("Connect"));
   row.description = new QLabel(box);
+  row.description->setWordWrap(true);
   row.link = new QLabel(box);
   row.link->setObjectName(prefix + QStringLiteral("Link"));
   row.rate = new QLabel(box);
@@ -92,7 +94,6 @@ QWidget* DevicePanel::makeRow(Row& row, const QString& title, const QString& pre
   row.error->setObjectName(prefix + QStringLiteral("Error"));
   row.error->setWordWrap(true);
   row.error->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  row.error->setStyleSheet(QStringLiteral("color: #d23030;"));
   form->addRow(tr("Source"), row.uri);
   form->addRow(QString(), row.button);
   form->addRow(tr("Device"), row.description);
@@ -125,18 +126,20 @@ bool DevicePanel::connectRobot() {
 }
 
 void DevicePanel::refresh() {
-  auto show = [](Row& row, bool connected, const devices::DeviceStatus& status, const QString& description) {
+  const QPalette colours = palette();
+  auto show = [&colours](Row& row, bool connected, const devices::DeviceStatus& status, const QString& description) {
     row.button->setText(connected ? tr("Disconnect") : tr("Connect"));
     row.uri->setEnabled(!connected);
     row.description->setText(connected ? description : tr("none"));
     const devices::Link link = connected ? status.link : (row.openError.isEmpty() ? devices::Link::Disconnected
                                                                                     : devices::Link::Failed);
-    row.link->setText(QStringLiteral("<b><span style='color:%1'>%2</span></b>").arg(linkColour(link), linkText(link)));
+    row.link->setText(QStringLiteral("<b><span style='color:%1'>%2</span></b>").arg(signalColourName(linkSignal(link), colours), linkText(link)));
     row.rate->setText(connected ? tr("%1 Hz").arg(status.rate_hz, 0, 'f', 0) : QStringLiteral("-"));
     row.latency->setText(connected ? tr("%1 ms").arg(status.latency_ms, 0, 'f', 1) : QStringLiteral("-"));
     const QString error = connected ? QString::fromStdString(status.last_error) : row.openError;
     row.error->setText(error.isEmpty() ? tr("none") : error);
-    const QString sheet = error.isEmpty() ? QString() : QStringLiteral("color: #d23030;");
+    const QString sheet =
+        error.isEmpty() ? QString() : QStringLiteral("color: %1;").arg(signalColourName(Signal::Danger, colours));
     if (row.error->styleSheet() != sheet) row.error->setStyleSheet(sheet);
   };
   show(tracker_, session_->hasTracker(), session_->trackerStatus(), session_->trackerDescription());

@@ -3,16 +3,25 @@
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/SceneView.h"
 
+#include <QAbstractButton>
 #include <QAction>
 #include <QApplication>
 #include <QDockWidget>
 #include <QFileDialog>
+#include <QHBoxLayout>
 #include <QImageWriter>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QScreen>
+#include <QScrollArea>
+#include <QShowEvent>
+#include <QSignalBlocker>
 #include <QStatusBar>
+#include <QTimer>
+#include <QToolBar>
 
+#include <algorithm>
 #include <functional>
 
 namespace pamc::ui {
@@ -24,11 +33,31 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   view_ = new SceneView(model_, this);
   setCentralWidget(view_);
 
-  // Panels dock left (devices), right (calibration) and bottom (teleoperation); the left and
-  // right columns own the bottom corners so the 3D view keeps its width.
+  // Panels dock left and right of the 3D view and below it; the bottom area spans the whole
+  // width (it owns the bottom corners), so wide panels there fit a laptop screen.
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowNestedDocks | QMainWindow::AllowTabbedDocks);
-  setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
-  setCorner(Qt::BottomRightCorner, Qt::RightDockWidgetArea);
+  setCorner(Qt::TopLeftCorner, Qt::LeftDockWidgetArea);
+  setCorner(Qt::TopRightCorner, Qt::RightDockWidgetArea);
+  setCorner(Qt::BottomLeftCorner, Qt::BottomDockWidgetArea);
+  setCorner(Qt::BottomRightCorner, Qt::BottomDockWidgetArea);
+
+  // The safety strip: a toolbar that cannot be moved, floated or hidden (it is not listed in
+  // any menu), its one widget right-aligned and never pushed into the toolbar's overflow.
+  safety_ = new QToolBar(tr("Safety"), this);
+  safety_->setObjectName(QStringLiteral("SafetyToolBar"));
+  safety_->setMovable(false);
+  safety_->setFloatable(false);
+  safety_->setAllowedAreas(Qt::TopToolBarArea);
+  safety_->toggleViewAction()->setEnabled(false);
+  safety_->toggleViewAction()->setVisible(false);
+  auto* holder = new QWidget(safety_);
+  holder->setObjectName(QStringLiteral("SafetyStrip"));
+  holder->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
+  auto* row = new QHBoxLayout(holder);
+  row->setContentsMargins(4, 2, 4, 2);
+  row->addStretch(1);
+  safety_->addWidget(holder);
+  addToolBar(Qt::TopToolBarArea, safety_);
 
   calibrationLabel_ = new QLabel(tr("No calibration active"), this);
   calibrationLabel_->setObjectName(QStringLiteral("CalibrationStatus"));
@@ -42,9 +71,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(view_, &SceneView::fallbackActivated, this, &MainWindow::updateViewStatus);
   updateViewStatus();
 
+  theme_ = themeOf(QApplication::palette());
   createActions();
   view_->setCameraPreset(CameraPreset::Oblique);
-  resize(1280, 800);
+  fitToScreen(true);
 }
 
 MainWindow::~MainWindow() = default;
@@ -136,12 +166,185 @@ void MainWindow::createActions() {
   panelsMenu_ = view->addMenu(tr("&Panels"));
   panelsMenu_->setObjectName(QStringLiteral("menuPanels"));
   panelsMenu_->setEnabled(false);  // until a panel registers
+  QAction* reset = view->addAction(tr("&Reset Layout"));
+  reset->setObjectName(QStringLiteral("actionResetLayout"));
+  reset->setToolTip(tr("Every panel docked, shown and back in its first place"));
+  connect(reset, &QAction::triggered, this, &MainWindow::resetLayout);
+  view->addSeparator();
+  darkTheme_ = view->addAction(tr("&Dark Theme"));
+  darkTheme_->setObjectName(QStringLiteral("actionDarkTheme"));
+  darkTheme_->setCheckable(true);
+  darkTheme_->setChecked(theme_ == Theme::Dark);
+  connect(darkTheme_, &QAction::toggled, this, [this](bool dark) { setTheme(dark ? Theme::Dark : Theme::Light); });
 }
 
-void MainWindow::addPanel(QDockWidget* panel, Qt::DockWidgetArea area) {
-  addDockWidget(area, panel);
+void MainWindow::addPanel(QDockWidget* panel, Qt::DockWidgetArea area, QDockWidget* tabWith, int share) {
+  // A tab only behind a panel placed before; else the panel goes into the area.
+  const bool known = std::any_of(placements_.begin(), placements_.end(),
+                                 [tabWith](const Placement& p) { return p.panel == tabWith; });
+  if (!known) tabWith = nullptr;
+  QWidget* content = panel->widget();
+  if (content && !qobject_cast<QAbstractScrollArea*>(content)) {
+    // Below its minimum size the panel scrolls, instead of making the window larger than the
+    // screen or laying docks over each other.
+    auto* scroll = new QScrollArea(panel);
+    scroll->setObjectName(panel->objectName() + QStringLiteral("Scroll"));
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setWidgetResizable(true);
+    scroll->setWidget(content);
+    panel->setWidget(scroll);
+  }
+  placements_.push_back(Placement{panel, area, tabWith, std::max(1, share)});
+  place(placements_.back());
   panelsMenu_->addAction(panel->toggleViewAction());
   panelsMenu_->setEnabled(true);
+}
+
+void MainWindow::place(const Placement& p) {
+  if (p.tabWith) {
+    tabifyDockWidget(p.tabWith, p.panel);
+  } else {
+    const bool column = p.area == Qt::LeftDockWidgetArea || p.area == Qt::RightDockWidgetArea;
+    addDockWidget(p.area, p.panel, column ? Qt::Vertical : Qt::Horizontal);
+  }
+}
+
+void MainWindow::setEmergencyStop(QAbstractButton* button) {
+  auto* holder = safety_->findChild<QWidget*>(QStringLiteral("SafetyStrip"));
+  holder->layout()->addWidget(button);
+  button->show();
+  // The strip is never narrower than the button: the toolbar cannot push it into its overflow.
+  holder->setMinimumWidth(button->sizeHint().width() + 8);
+}
+
+void MainWindow::keepSafetyStrip() {
+  if (toolBarArea(safety_) != Qt::TopToolBarArea) addToolBar(Qt::TopToolBarArea, safety_);
+  safety_->setMovable(false);
+  safety_->show();
+}
+
+void MainWindow::resetLayout() {
+  for (const Placement& p : placements_) {
+    p.panel->setFloating(false);
+    removeDockWidget(p.panel);
+  }
+  for (const Placement& p : placements_) {
+    place(p);
+    p.panel->show();
+  }
+  // The first panel of each tab group in front.
+  for (const Placement& p : placements_)
+    if (!p.tabWith) p.panel->raise();
+  keepSafetyStrip();
+  if (isVisible()) sizeDocks();
+  else sizeDocksWhenShown_ = true;
+}
+
+void MainWindow::sizeDocks() {
+  // Side columns about a fifth and a third of the width, the bottom a third of the height; the
+  // panels along an area by their shares.
+  const int w = width(), h = height();
+  auto across = [](int length, double fraction, int low, int high) {
+    return std::clamp(static_cast<int>(length * fraction), std::min(low, length / 4), high);
+  };
+  for (Qt::DockWidgetArea area : {Qt::LeftDockWidgetArea, Qt::RightDockWidgetArea, Qt::TopDockWidgetArea,
+                                  Qt::BottomDockWidgetArea}) {
+    QList<QDockWidget*> docks;
+    QList<int> shares;
+    for (const Placement& p : placements_) {
+      if (p.tabWith || p.area != area) continue;
+      docks << p.panel;
+      shares << p.share * 1000;
+    }
+    if (docks.isEmpty()) continue;
+    const bool column = area == Qt::LeftDockWidgetArea || area == Qt::RightDockWidgetArea;
+    if (column) {
+      const int width = area == Qt::LeftDockWidgetArea ? across(w, 0.2, 250, 360) : across(w, 0.31, 340, 520);
+      resizeDocks({docks.first()}, {width}, Qt::Horizontal);
+      if (docks.size() > 1) resizeDocks(docks, shares, Qt::Vertical);
+    } else {
+      resizeDocks({docks.first()}, {across(h, 0.36, 230, 360)}, Qt::Vertical);
+      if (docks.size() > 1) resizeDocks(docks, shares, Qt::Horizontal);
+    }
+  }
+}
+
+QByteArray MainWindow::saveLayoutState() const { return saveState(kLayoutVersion); }
+
+bool MainWindow::restoreLayout(const QByteArray& geometry, const QByteArray& layoutState) {
+  if (layoutState.isEmpty()) return false;
+  const QRect before = geometry.isEmpty() ? QRect() : this->geometry();
+  if (!geometry.isEmpty() && !restoreGeometry(geometry)) return false;
+  if (!restoreState(layoutState, kLayoutVersion)) {
+    if (before.isValid()) setGeometry(before);
+    return false;
+  }
+  sizeDocksWhenShown_ = false;
+  keepSafetyStrip();
+  fitToScreen(false);
+  return true;
+}
+
+QRect MainWindow::defaultGeometry(const QRect& available) {
+  const QSize size = available.size().boundedTo(QSize(1600, 1000));
+  QRect rect(QPoint(0, 0), size);
+  rect.moveCenter(available.center());
+  return rect;
+}
+
+void MainWindow::fitToScreen(bool useDefault) {
+  const QScreen* where = screen() ? screen() : QGuiApplication::primaryScreen();
+  if (!where) return;
+  if (useDefault) {
+    setGeometry(defaultGeometry(where->availableGeometry()));
+  }
+  if (shown_) clampFrameToScreen();
+  else if (!useDefault) {
+    const QRect available = where->availableGeometry();
+    QRect rect = geometry();
+    rect.setSize(rect.size().boundedTo(available.size()));
+    rect.moveLeft(std::clamp(rect.left(), available.left(), available.right() + 1 - rect.width()));
+    rect.moveTop(std::clamp(rect.top(), available.top(), available.bottom() + 1 - rect.height()));
+    if (rect != geometry() && !isMaximized() && !isFullScreen()) setGeometry(rect);
+  }
+}
+
+void MainWindow::clampFrameToScreen() {
+  const QScreen* where = screen();
+  if (!where || isMaximized() || isFullScreen()) return;
+  const QRect available = where->availableGeometry();
+  const QRect frame = frameGeometry();
+  if (available.contains(frame)) return;
+  // The window manager's frame comes on top of the window's own size.
+  const QSize margins = frame.size() - size();
+  const QSize fitted = size().boundedTo(available.size() - margins);
+  if (fitted != size()) resize(fitted);
+  const QSize outer = fitted + margins;
+  move(std::clamp(frame.left(), available.left(), available.right() + 1 - outer.width()),
+       std::clamp(frame.top(), available.top(), available.bottom() + 1 - outer.height()));
+}
+
+void MainWindow::showEvent(QShowEvent* event) {
+  QMainWindow::showEvent(event);
+  if (shown_ || event->spontaneous()) return;
+  shown_ = true;
+  // Once the frame is known (the window manager adds it after the first show).
+  QTimer::singleShot(0, this, [this] {
+    clampFrameToScreen();
+    if (sizeDocksWhenShown_) {
+      sizeDocksWhenShown_ = false;
+      sizeDocks();
+    }
+  });
+}
+
+void MainWindow::setTheme(Theme theme) {
+  applyTheme(theme);
+  const bool changed = theme != theme_;
+  theme_ = theme;
+  const QSignalBlocker quiet(darkTheme_);
+  darkTheme_->setChecked(theme == Theme::Dark);
+  if (changed) emit themeChanged(theme);
 }
 
 void MainWindow::addFileActions(const QList<QAction*>& actions) {

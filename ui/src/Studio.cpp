@@ -33,7 +33,6 @@
 #include <QStandardPaths>
 #include <QStatusBar>
 #include <QTimer>
-#include <QToolBar>
 #include <QVBoxLayout>
 
 #include <nlohmann/json.hpp>
@@ -83,6 +82,16 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   if (startup_.useSettings) history = QSettings().value(QStringLiteral("calibration/historyFolder"), history).toString();
   if (startup_.historyFolder) history = *startup_.historyFolder;
 
+  // The dark palette unless the operator chose the light one (View menu or --theme).
+  Theme theme = Theme::Dark;
+  if (startup_.useSettings)
+    theme = themeFromName(QSettings().value(QStringLiteral("view/theme")).toString()).value_or(Theme::Dark);
+  if (startup_.theme) theme = *startup_.theme;
+  window_->setTheme(theme);
+  connect(window_, &MainWindow::themeChanged, this, [this](Theme chosen) {
+    if (startup_.useSettings) QSettings().setValue(QStringLiteral("view/theme"), themeName(chosen));
+  });
+
   session_ = new DeviceSession(this);
   store_ = new CalibrationStore(history, this);
   auto config = [this] { return config_; };
@@ -91,45 +100,29 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   teleopPanel_ = new TeleopPanel(session_, store_, config, window_);
   multiPosePanel_ = new MultiPosePanel(session_, store_, window_->sceneModel(), config, window_);
   deviationChart_ = new DeviationChart(session_, store_, config, window_);
-  window_->addPanel(devicePanel_, Qt::LeftDockWidgetArea);
-  // The calibration area: one tab per method family.
   calibrationPanel_->setWindowTitle(tr("PAMC"));
+  auto* comparisonPanel = new ComparisonPanel(store_, window_);
+  // The default layout (View > Reset Layout), one line a panel: devices on the left, the
+  // calibration methods as tabs on the right, teleoperation and the live deviation side by side
+  // at the bottom. New panels go in the same way (a tab behind one of these, or an area).
+  window_->addPanel(devicePanel_, Qt::LeftDockWidgetArea);
   window_->addPanel(calibrationPanel_, Qt::RightDockWidgetArea);
-  window_->addPanel(multiPosePanel_, Qt::RightDockWidgetArea);
-  window_->tabifyDockWidget(calibrationPanel_, multiPosePanel_);
-  calibrationPanel_->raise();
-  window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea);
-  window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea);
-  window_->splitDockWidget(teleopPanel_, deviationChart_, Qt::Horizontal);
-  // Starting sizes (a restored layout replaces them): the 3D view keeps most of the height.
-  window_->resizeDocks({teleopPanel_}, {250}, Qt::Vertical);
-  window_->resizeDocks({teleopPanel_, deviationChart_}, {760, 440}, Qt::Horizontal);
-  window_->resizeDocks({calibrationPanel_}, {460}, Qt::Horizontal);
+  window_->addPanel(multiPosePanel_, Qt::RightDockWidgetArea, calibrationPanel_);
+  window_->addPanel(comparisonPanel, Qt::RightDockWidgetArea, calibrationPanel_);
+  window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea, nullptr, 3);
+  window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea, nullptr, 2);
+  // The emergency stop: in the window's safety strip, never in a dock.
+  window_->setEmergencyStop(teleopPanel_->emergencyStopButton());
+  window_->resetLayout();
   eventLogLabel_->setObjectName(QStringLiteral("EventLogStatus"));
   window_->statusBar()->addPermanentWidget(eventLogLabel_);
   openEventLog();
   teleopPanel_->setEventLog(events_);
-  auto* comparisonPanel = new ComparisonPanel(store_, window_);  // a tab beside teleoperation
-  window_->addPanel(comparisonPanel, Qt::BottomDockWidgetArea);
-  window_->tabifyDockWidget(teleopPanel_, comparisonPanel);
-  teleopPanel_->raise();
   // The multi-pose drive and teleoperation never command the robot together; any stop ends both.
   multiPosePanel_->setRobotBusyCheck([this] {
     return teleopPanel_->loopRunning() ? tr("teleoperation is armed; disarm it first") : QString();
   });
   connect(teleopPanel_, &TeleopPanel::emergencyStopped, multiPosePanel_, &MultiPosePanel::stop);
-
-  auto* safety = new QToolBar(tr("Safety"), window_);
-  safety->setObjectName(QStringLiteral("SafetyToolBar"));
-  safety->setMovable(false);
-  safety->setFloatable(false);
-  // Not listed under View: the emergency stop cannot be hidden.
-  safety->toggleViewAction()->setEnabled(false);
-  auto* spacer = new QWidget(safety);
-  spacer->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
-  safety->addWidget(spacer);
-  safety->addWidget(teleopPanel_->emergencyStopButton())->setVisible(true);
-  window_->addToolBar(Qt::TopToolBarArea, safety);
 
   createFileActions();
   connect(session_, &DeviceSession::updated, this, &Studio::updateScene);
@@ -198,7 +191,8 @@ void Studio::openEventLog() {
     std::fprintf(stderr, "pamc-studio: event log not written: %s\n", e.what());
     eventLogLabel_->setText(tr("Event log OFF"));
     eventLogLabel_->setToolTip(tr("The session's event log could not be opened: %1").arg(eventLogError_));
-    eventLogLabel_->setStyleSheet(QStringLiteral("color: #d23030; font-weight: bold;"));
+    eventLogLabel_->setStyleSheet(
+        QStringLiteral("color: %1; font-weight: bold;").arg(signalColourName(Signal::Danger, window_->palette())));
     window_->statusBar()->showMessage(tr("Event log not written: %1").arg(eventLogError_), 30000);
   }
 }
@@ -286,8 +280,9 @@ void Studio::start() {
   }
 
   if (startup_.useSettings) {
-    window_->restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
-    window_->restoreState(settings.value(QStringLiteral("window/state")).toByteArray());
+    // A layout saved by another version (or none) leaves the default one, inside the screen.
+    window_->restoreLayout(settings.value(QStringLiteral("window/geometry")).toByteArray(),
+                           settings.value(QStringLiteral("window/state")).toByteArray());
     calibrationPanel_->setFrameCount(settings.value(QStringLiteral("calibration/frames"), 30).toInt());
     const QString active = settings.value(QStringLiteral("calibration/active")).toString();
     if (!active.isEmpty()) {
@@ -320,7 +315,8 @@ void Studio::saveSettings() {
   if (!startup_.useSettings) return;
   QSettings settings;
   settings.setValue(QStringLiteral("window/geometry"), window_->saveGeometry());
-  settings.setValue(QStringLiteral("window/state"), window_->saveState());
+  settings.setValue(QStringLiteral("window/state"), window_->saveLayoutState());
+  settings.setValue(QStringLiteral("view/theme"), themeName(window_->theme()));
   settings.setValue(QStringLiteral("devices/tracker"), devicePanel_->trackerUri());
   settings.setValue(QStringLiteral("devices/robot"), devicePanel_->robotUri());
   settings.setValue(QStringLiteral("calibration/frames"), calibrationPanel_->frameCount());
@@ -421,7 +417,7 @@ void Studio::editConfig() {
   text->setPlainText(QString::fromStdString(core::studioConfigToJson(config_).dump(2)));
   auto* error = new QLabel(&dialog);
   error->setWordWrap(true);
-  error->setStyleSheet(QStringLiteral("color: #d23030;"));
+  error->setStyleSheet(QStringLiteral("color: %1;").arg(signalColourName(Signal::Danger, dialog.palette())));
   auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, &dialog);
   layout->addWidget(help);
   layout->addWidget(text, 1);
@@ -540,7 +536,8 @@ void Studio::updateStatus() {
       eventLogError_ = QString::fromStdString(error);
       eventLogLabel_->setText(tr("Event log FAILING"));
       eventLogLabel_->setToolTip(eventLogError_);
-      eventLogLabel_->setStyleSheet(QStringLiteral("color: #d23030; font-weight: bold;"));
+      eventLogLabel_->setStyleSheet(
+        QStringLiteral("color: %1; font-weight: bold;").arg(signalColourName(Signal::Danger, window_->palette())));
       window_->statusBar()->showMessage(tr("Event log not written: %1").arg(eventLogError_), 30000);
     }
   }

@@ -2,6 +2,7 @@
 
 #include "pamc/ui/CalibrationStore.h"
 #include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/Theme.h"
 
 #include <QApplication>
 #include <QCheckBox>
@@ -23,20 +24,21 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <optional>
 
 namespace pamc::ui {
 
 namespace {
 
-QString stateColour(core::TeleopState state) {
+Signal stateSignal(core::TeleopState state) {
   switch (state) {
-    case core::TeleopState::Disabled: return QStringLiteral("#808080");
-    case core::TeleopState::Armed: return QStringLiteral("#c08a00");
-    case core::TeleopState::Aligning: return QStringLiteral("#2a7fd4");
-    case core::TeleopState::Engaged: return QStringLiteral("#2e9e44");
-    case core::TeleopState::Halted: return QStringLiteral("#d23030");
+    case core::TeleopState::Disabled: return Signal::Neutral;
+    case core::TeleopState::Armed: return Signal::Warning;
+    case core::TeleopState::Aligning: return Signal::Info;
+    case core::TeleopState::Engaged: return Signal::Good;
+    case core::TeleopState::Halted: return Signal::Danger;
   }
-  return {};
+  return Signal::Neutral;
 }
 
 QProgressBar* usageBar(QWidget* parent, const QString& objectName) {
@@ -52,7 +54,10 @@ void setUsage(QProgressBar* bar, double fraction) {
   const int percent = std::isfinite(fraction) ? static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * 100)) : 0;
   bar->setValue(percent);
   // Restyling repolishes the widget: only when the colour changes.
-  const QString sheet = percent >= 90 ? QStringLiteral("QProgressBar::chunk { background: #d23030; }") : QString();
+  const QString sheet =
+      percent >= 90
+          ? QStringLiteral("QProgressBar::chunk { background: %1; }").arg(signalColourName(Signal::Danger, bar->palette()))
+          : QString();
   if (bar->styleSheet() != sheet) bar->setStyleSheet(sheet);
 }
 
@@ -75,7 +80,7 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
   state_ = new QLabel(body);
   state_->setObjectName(QStringLiteral("teleopState"));
   state_->setWordWrap(true);
-  state_->setMinimumWidth(260);
+  state_->setMinimumWidth(200);
   controls->addWidget(state_);
   notice_ = new QLabel(body);
   notice_->setObjectName(QStringLiteral("teleopNotice"));
@@ -84,7 +89,6 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
   blocker_ = new QLabel(body);
   blocker_->setObjectName(QStringLiteral("teleopEngageBlocker"));
   blocker_->setWordWrap(true);
-  blocker_->setStyleSheet(QStringLiteral("color: #d23030;"));
   blocker_->hide();
   controls->addWidget(blocker_);
 
@@ -152,7 +156,7 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
   logBox->addWidget(new QLabel(tr("Halts"), body));
   halts_ = new QListWidget(body);
   halts_->setObjectName(QStringLiteral("teleopHalts"));
-  halts_->setMinimumWidth(280);
+  halts_->setMinimumWidth(220);
   // Long reasons wrap at word breaks instead of being cut at the list's edge.
   halts_->setWordWrap(true);
   halts_->setTextElideMode(Qt::ElideNone);
@@ -163,9 +167,9 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
   grid->setColumnStretch(2, 1);
   setWidget(body);
 
-  // The emergency stop lives in the main window's toolbar: created here, parented there.
+  // The emergency stop lives in the main window's safety strip: created here, parented there.
   estop_ = new QPushButton(tr("EMERGENCY STOP (Esc)"), this);
-  estop_->hide();  // until a toolbar takes it
+  estop_->hide();  // until the strip takes it
   estop_->setObjectName(QStringLiteral("emergencyStop"));
   estop_->setMinimumSize(240, 48);
   estop_->setFocusPolicy(Qt::NoFocus);
@@ -342,7 +346,10 @@ void TeleopPanel::endLoop(const QString& why) {
 }
 
 void TeleopPanel::log(const QString& line, const QDateTime& when) {
-  halts_->insertItem(0, QStringLiteral("%1  %2").arg(when.toLocalTime().toString(QStringLiteral("HH:mm:ss.zzz")), line));
+  auto* item = new QListWidgetItem(
+      QStringLiteral("%1  %2").arg(when.toLocalTime().toString(QStringLiteral("HH:mm:ss.zzz")), line));
+  item->setToolTip(item->text());  // the whole line, however the list is sized
+  halts_->insertItem(0, item);
 }
 
 void TeleopPanel::log(const QString& line) { log(line, QDateTime::currentDateTime()); }
@@ -398,10 +405,12 @@ void TeleopPanel::showClearance() {
   const QString distance = std::isfinite(c.distance_mm) ? tr("%1 mm").arg(c.distance_mm, 0, 'f', 0) : tr("clear");
   clearance_->setText(c.between.empty() ? distance
                                         : tr("%1 between %2").arg(distance, QString::fromStdString(c.between)));
-  const char* colour = c.distance_mm <= loopLimits_.min_clearance_mm ? "#d23030"
-                       : c.distance_mm <= loopLimits_.min_clearance_mm + loopLimits_.clearance_slowdown_mm ? "#c08a00"
-                                                                                                       : nullptr;
-  const QString sheet = colour ? QStringLiteral("color: %1; font-weight: bold;").arg(QLatin1String(colour)) : QString();
+  const std::optional<Signal> colour =
+      c.distance_mm <= loopLimits_.min_clearance_mm ? std::optional(Signal::Danger)
+      : c.distance_mm <= loopLimits_.min_clearance_mm + loopLimits_.clearance_slowdown_mm ? std::optional(Signal::Warning)
+                                                                                          : std::nullopt;
+  const QString sheet =
+      colour ? QStringLiteral("color: %1; font-weight: bold;").arg(signalColourName(*colour, palette())) : QString();
   if (clearance_->styleSheet() != sheet) clearance_->setStyleSheet(sheet);
 }
 
@@ -434,11 +443,13 @@ void TeleopPanel::refresh() {
   }
   readEventLog();
   state_->setText(QStringLiteral("<span style='font-size:18px; font-weight:bold; color:%1'>%2</span>")
-                      .arg(stateColour(status_.state), stateText().toHtmlEscaped()));
+                      .arg(signalColourName(stateSignal(status_.state), palette()), stateText().toHtmlEscaped()));
   notice_->setText(!loop_ ? tr("Not running: Arm starts teleoperation (needs both devices and an active calibration).")
                           : QString::fromStdString(status_.notice));
   blocker_->setText(tr("Cannot engage: %1").arg(QString::fromStdString(status_.engage_blocker)));
   blocker_->setVisible(loop_ && !status_.engage_blocker.empty());
+  const QString blockerSheet = QStringLiteral("color: %1;").arg(signalColourName(Signal::Danger, palette()));
+  if (blocker_->styleSheet() != blockerSheet) blocker_->setStyleSheet(blockerSheet);
   const bool running = static_cast<bool>(loop_);
   const bool active = running && status_.state != core::TeleopState::Disabled && status_.state != core::TeleopState::Halted;
   arm_->setText(active ? tr("Disarm") : tr("Arm"));

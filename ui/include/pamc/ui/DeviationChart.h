@@ -14,6 +14,7 @@
 
 #include "pamc/core/Deviation.h"
 #include "pamc/core/StudioConfig.h"
+#include "pamc/ui/Theme.h"
 
 #include <QDockWidget>
 
@@ -55,9 +56,12 @@ class DeviationChart : public QDockWidget {
   void sample();
   void clear();
 
+ protected:
+  void changeEvent(QEvent* event) override;
+
  private:
   struct Impl;
-  void setStatus(const QString& text, const char* colour = nullptr);
+  void setStatus(const QString& text, std::optional<Signal> colour = std::nullopt);
 
   DeviceSession* session_;
   CalibrationStore* store_;

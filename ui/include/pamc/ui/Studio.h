@@ -1,7 +1,7 @@
 #pragma once
 // The operator application put together on a MainWindow: the device session, the calibration
 // history and the studio configuration, the device, calibration and teleoperation panels, the
-// always-visible emergency stop in a toolbar, the live 3D scene and the persisted settings.
+// always-visible emergency stop in the window's safety strip, the live 3D scene and the persisted settings.
 //
 // Why it exists: MainWindow stays a thin shell and each panel does one job; this is the one
 // place that wires them to each other and to the scene. The live scene is fed from the
@@ -13,8 +13,9 @@
 // Usage (pamc-studio's main, and the widget tests):
 //   MainWindow window; Studio studio(&window, options); studio.start(); window.show();
 // Settings (QSettings, the application's organisation and name): window geometry and dock
-// state, the last tracker and robot URIs, the frame count, the history folder, the last studio
-// configuration file and the active calibration file.
+// layout (MainWindow::kLayoutVersion; another version's is not restored), the theme (dark unless
+// chosen otherwise), the last tracker and robot URIs, the frame count, the history folder, the
+// last studio configuration file and the active calibration file.
 //
 // Each session writes an event log (devices::EventLog, JSON lines) at
 // $XDG_STATE_HOME/pamc-studio/events-YYYYMMDD-HHMMSS.jsonl (~/.local/state when unset): the
@@ -29,6 +30,7 @@
 #include "pamc/core/kinematics/SerialChain.h"
 #include "pamc/devices/DeviceStatus.h"
 #include "pamc/devices/EventLog.h"
+#include "pamc/ui/Theme.h"
 
 #include <QDateTime>
 #include <QObject>
@@ -62,6 +64,7 @@ struct StudioStartup {
   std::optional<QString> robotUri;
   std::optional<QString> historyFolder;   // where calibrations are saved
   std::optional<QString> studioConfigPath;
+  std::optional<Theme> theme;             // --theme: else the saved choice, else dark
   bool useSettings = true;                // false: neither read nor write QSettings (tests)
 };
 
