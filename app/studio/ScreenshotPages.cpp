@@ -11,6 +11,7 @@
 #include <QDateTime>
 #include <QDockWidget>
 #include <QObject>
+#include <QScrollArea>
 #include <QTimer>
 
 #include <algorithm>
@@ -70,8 +71,18 @@ void showMultiPose(ui::Studio& studio, ui::MainWindow& window, std::function<voi
     done(error);
   };
   connections->push_back(QObject::connect(panel, &ui::MultiPosePanel::solved, panel, [panel, &window, finish] {
-    // Room for the table's columns, and still for the 3D view on a laptop screen.
+    // Room for the table's columns, and still for the 3D view on a laptop screen; the panel
+    // scrolled down to the results, as the operator would.
     window.resizeDocks({panel}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);
+    auto* scroll = qobject_cast<QScrollArea*>(panel->widget());
+    auto* table = panel->findChild<QWidget*>(QStringLiteral("multiPoseResults"));
+    if (scroll && table) {
+      QTimer::singleShot(200, panel, [scroll, table, finish] {
+        scroll->ensureWidgetVisible(table, 0, 0);
+        finish(QString());
+      });
+      return;
+    }
     finish(QString());
   }));
   connections->push_back(QObject::connect(panel, &ui::MultiPosePanel::driveFinished, panel, [panel, finish](bool ok) {

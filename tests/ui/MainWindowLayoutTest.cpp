@@ -18,6 +18,7 @@
 #include <QDockWidget>
 #include <QLabel>
 #include <QListWidget>
+#include <QMenuBar>
 #include <QPushButton>
 #include <QScreen>
 #include <QScrollArea>
@@ -270,13 +271,19 @@ TEST_F(MainWindowLayout, DarkByDefaultAndLightOnRequest) {
 }
 
 TEST_F(MainWindowLayout, TheSafetyStripCannotBeHiddenOrMoved) {
-  auto* strip = child<QToolBar>(&window_, "SafetyToolBar");
+  QWidget* strip = window_.safetyStrip();
   ASSERT_NE(strip, nullptr);
-  EXPECT_FALSE(strip->isMovable());
-  EXPECT_FALSE(strip->isFloatable());
-  EXPECT_FALSE(strip->toggleViewAction()->isEnabled());
-  EXPECT_EQ(window_.toolBarArea(strip), Qt::TopToolBarArea);
-  EXPECT_TRUE(strip->isAncestorOf(studio_->teleopPanel()->emergencyStopButton()));
+  // The menu bar's corner, in the window (never a desktop's global menu, which has no corner).
+  EXPECT_EQ(window_.menuBar()->cornerWidget(Qt::TopRightCorner), strip);
+  EXPECT_FALSE(window_.menuBar()->isNativeMenuBar());
+  EXPECT_TRUE(strip->isVisible());
+  QPushButton* estop = studio_->teleopPanel()->emergencyStopButton();
+  EXPECT_TRUE(strip->isAncestorOf(estop));
+  EXPECT_TRUE(window_.findChildren<QToolBar*>().isEmpty()) << "a toolbar, which could be hidden or moved";
+  // At the top right: its right edge near the window's, above the docks.
+  const QRect stop = inWindow(estop, &window_);
+  EXPECT_GE(stop.right(), window_.width() - 24);
+  for (QDockWidget* dock : dockedAndVisible(window_)) EXPECT_LT(stop.bottom(), inWindow(dock, &window_).top());
 }
 
 }  // namespace

@@ -69,9 +69,12 @@ TEST(StudioCommandLine, ScreenshotWorksWithoutOpenGL) {
   ASSERT_EQ(run.exitCode, 0) << run.output;
   const QImage image(path);
   ASSERT_FALSE(image.isNull());
-  // The window opens on all of the screen's available area (offscreen: 800x600), no larger.
-  const QRect available = QGuiApplication::primaryScreen()->availableGeometry();
-  EXPECT_EQ(image.size(), available.size().boundedTo(QSize(1600, 1000)));
+  // The window opens on the screen's available area (offscreen: 800x800) less its frame, no larger.
+  const QSize available = QGuiApplication::primaryScreen()->availableGeometry().size().boundedTo(QSize(1600, 1000));
+  EXPECT_LE(image.width(), available.width());
+  EXPECT_LE(image.height(), available.height());
+  EXPECT_GE(image.width(), available.width() - 20);
+  EXPECT_GE(image.height(), available.height() - 40);
 
   const StudioRun unwritable = runStudio({QStringLiteral("--screenshot"), dir.filePath(QStringLiteral("missing/x.png"))});
   EXPECT_EQ(unwritable.exitCode, 1) << unwritable.output;

@@ -57,7 +57,7 @@ TEST(StudioScreenshotPages, PamcAndMultiPosePagesAreFilledAndWritten) {
     EXPECT_EQ(run.exitCode, 0) << page << "\n" << run.output;
     const QImage image(png);
     ASSERT_FALSE(image.isNull()) << page << "\n" << run.output;
-    EXPECT_GE(image.width(), 800) << page;
+    EXPECT_GE(image.width(), 760) << page;  // the offscreen screen's 800 less the window's frame
     EXPECT_GE(image.height(), 500) << page;
   }
 }

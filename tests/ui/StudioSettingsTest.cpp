@@ -26,7 +26,6 @@
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
-#include <QToolBar>
 
 #include <gtest/gtest.h>
 

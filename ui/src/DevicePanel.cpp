@@ -79,7 +79,7 @@ QWidget* DevicePanel::makeRow(Row& row, const QString& title, const QString& pre
   row.uri->setInsertPolicy(QComboBox::NoInsert);
   row.uri->setToolTip(tr("sim:// simulated studio, igtl://HOST:PORT OpenIGTLink, realman://HOST:PORT, "
                          "replay://FILE recorded session"));
-  row.uri->setMinimumContentsLength(18);
+  row.uri->setMinimumContentsLength(14);  // the left column of a laptop screen
   row.button = new QPushButton(tr("Connect"), box);
   row.button->setObjectName(prefix + QStringLiteral("Connect"));
   row.description = new QLabel(box);

@@ -19,7 +19,6 @@
 #include <QSignalBlocker>
 #include <QStatusBar>
 #include <QTimer>
-#include <QToolBar>
 
 #include <algorithm>
 #include <functional>
@@ -41,23 +40,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   setCorner(Qt::BottomLeftCorner, Qt::BottomDockWidgetArea);
   setCorner(Qt::BottomRightCorner, Qt::BottomDockWidgetArea);
 
-  // The safety strip: a toolbar that cannot be moved, floated or hidden (it is not listed in
-  // any menu), its one widget right-aligned and never pushed into the toolbar's overflow.
-  safety_ = new QToolBar(tr("Safety"), this);
-  safety_->setObjectName(QStringLiteral("SafetyToolBar"));
-  safety_->setMovable(false);
-  safety_->setFloatable(false);
-  safety_->setAllowedAreas(Qt::TopToolBarArea);
-  safety_->toggleViewAction()->setEnabled(false);
-  safety_->toggleViewAction()->setVisible(false);
-  auto* holder = new QWidget(safety_);
-  holder->setObjectName(QStringLiteral("SafetyStrip"));
-  holder->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
-  auto* row = new QHBoxLayout(holder);
+  // The safety strip: the menu bar's top-right corner, beside the menus and above every dock.
+  // Nothing can close, move or float it, and it costs no row of its own on a small screen. The
+  // menu bar stays in the window (a desktop's global menu would take the corner widget away).
+  menuBar()->setNativeMenuBar(false);
+  safety_ = new QWidget(this);
+  safety_->setObjectName(QStringLiteral("SafetyStrip"));
+  auto* row = new QHBoxLayout(safety_);
   row->setContentsMargins(4, 2, 4, 2);
-  row->addStretch(1);
-  safety_->addWidget(holder);
-  addToolBar(Qt::TopToolBarArea, safety_);
+  menuBar()->setCornerWidget(safety_, Qt::TopRightCorner);
 
   calibrationLabel_ = new QLabel(tr("No calibration active"), this);
   calibrationLabel_->setObjectName(QStringLiteral("CalibrationStatus"));
@@ -210,16 +201,14 @@ void MainWindow::place(const Placement& p) {
 }
 
 void MainWindow::setEmergencyStop(QAbstractButton* button) {
-  auto* holder = safety_->findChild<QWidget*>(QStringLiteral("SafetyStrip"));
-  holder->layout()->addWidget(button);
+  safety_->layout()->addWidget(button);
   button->show();
-  // The strip is never narrower than the button: the toolbar cannot push it into its overflow.
-  holder->setMinimumWidth(button->sizeHint().width() + 8);
+  keepSafetyStrip();
 }
 
 void MainWindow::keepSafetyStrip() {
-  if (toolBarArea(safety_) != Qt::TopToolBarArea) addToolBar(Qt::TopToolBarArea, safety_);
-  safety_->setMovable(false);
+  if (menuBar()->cornerWidget(Qt::TopRightCorner) != safety_) menuBar()->setCornerWidget(safety_, Qt::TopRightCorner);
+  menuBar()->show();
   safety_->show();
 }
 
@@ -259,7 +248,7 @@ void MainWindow::sizeDocks() {
     if (docks.isEmpty()) continue;
     const bool column = area == Qt::LeftDockWidgetArea || area == Qt::RightDockWidgetArea;
     if (column) {
-      const int width = area == Qt::LeftDockWidgetArea ? across(w, 0.2, 250, 360) : across(w, 0.31, 340, 520);
+      const int width = area == Qt::LeftDockWidgetArea ? across(w, 0.21, 250, 360) : across(w, 0.31, 340, 520);
       resizeDocks({docks.first()}, {width}, Qt::Horizontal);
       if (docks.size() > 1) resizeDocks(docks, shares, Qt::Vertical);
     } else {

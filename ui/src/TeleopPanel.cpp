@@ -13,6 +13,7 @@
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QGridLayout>
+#include <QHBoxLayout>
 #include <QKeyEvent>
 #include <QLabel>
 #include <QListWidget>
@@ -124,9 +125,12 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
   engage_->setFocusPolicy(Qt::NoFocus);  // Space is the dead-man, never a click on a focused button
   confirm_ = new QPushButton(tr("Confirm alignment"), body);
   confirm_->setObjectName(QStringLiteral("teleopConfirmAlignment"));
-  controls->addWidget(arm_);
+  // Arm and Confirm share a row (a laptop screen's bottom dock is short); engage stays large.
+  auto* armRow = new QHBoxLayout;
+  armRow->addWidget(arm_, 1);
+  armRow->addWidget(confirm_, 1);
+  controls->addLayout(armRow);
   controls->addWidget(engage_);
-  controls->addWidget(confirm_);
   controls->addStretch(1);
   grid->addLayout(controls, 0, 0);
 

@@ -1,8 +1,8 @@
 #pragma once
 // The operator's main window: the 3D scene in the centre, dock areas around it for the device,
 // calibration and teleoperation panels (each panel adds itself with addPanel(), which also lists
-// it under View > Panels and gives it its place in the default layout), the emergency stop in a
-// strip of its own at the top right, camera actions, and a status bar that always shows the
+// it under View > Panels and gives it its place in the default layout), the emergency stop in the
+// safety strip at the top right (the menu bar's corner), camera actions, and a status bar that always shows the
 // active calibration and the state of the 3D view.
 //
 // Made for small screens too (a 1366x768 or 1280x720 laptop): the window opens inside the
@@ -28,7 +28,6 @@ class QAction;
 class QDockWidget;
 class QLabel;
 class QMenu;
-class QToolBar;
 
 namespace pamc::ui {
 
@@ -56,10 +55,10 @@ class MainWindow : public QMainWindow {
   //   window->addPanel(takesPanel, Qt::BottomDockWidgetArea, teleopPanel);
   void addPanel(QDockWidget* panel, Qt::DockWidgetArea area, QDockWidget* tabWith = nullptr, int share = 1);
 
-  // Puts the emergency stop into the safety strip (the window's top right, outside every dock,
-  // always shown at its full size) and reparents it there.
+  // Puts the emergency stop into the safety strip (the window's top right, in the menu bar's
+  // corner: outside every dock, always shown at its full size) and reparents it there.
   void setEmergencyStop(QAbstractButton* button);
-  QToolBar* safetyStrip() const { return safety_; }
+  QWidget* safetyStrip() const { return safety_; }
 
   // Every panel docked, shown and where addPanel() placed it, sized for the window as it is
   // (View > Reset Layout).
@@ -115,7 +114,7 @@ class MainWindow : public QMainWindow {
 
   SceneModel* model_;
   SceneView* view_;
-  QToolBar* safety_;
+  QWidget* safety_;
   QMenu* fileMenu_ = nullptr;
   QAction* firstFileAction_ = nullptr;
   QMenu* panelsMenu_ = nullptr;
