@@ -115,6 +115,7 @@ void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWind
     if (!comparison) return done(QObject::tr("this build has no comparison page"));
     comparison->show();
     comparison->raise();
+    window.resizeDocks({comparison}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);  // its columns
     return done(QString());
   }
   if (page == QLatin1String("pamc")) {
