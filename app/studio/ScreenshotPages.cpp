@@ -115,8 +115,12 @@ void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWind
     if (!comparison) return done(QObject::tr("this build has no comparison page"));
     comparison->show();
     comparison->raise();
-    window.resizeDocks({comparison}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);  // its columns
-    return done(QString());
+    // Wider for its columns, once the tab in front has been laid out.
+    QTimer::singleShot(200, &studio, [&window, comparison, done] {
+      window.resizeDocks({comparison}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);
+      done(QString());
+    });
+    return;
   }
   if (page == QLatin1String("pamc")) {
     studio.calibrationPanel()->raise();
