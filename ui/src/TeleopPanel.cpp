@@ -491,7 +491,7 @@ bool TeleopPanel::eventFilter(QObject* watched, QEvent* event) {
           break;
         }
         // The emergency stop works in every window of the app: a modal dialog blocks the
-        // toolbar's button, never the key. In a dialog the key also does what it does there
+        // safety strip's button, never the key. In a dialog the key also does what it does there
         // (closes it), so the event goes on; an event climbing the parents stops once.
         if (event != lastEscape_) {
           lastEscape_ = event;

@@ -4,7 +4,7 @@
 // hold-to-engage button (and the Space key held: the dead-man), Confirm alignment, reduced speed,
 // speed and limit usage bars from TeleopStatus::usage, the arm's smallest clearance, why it
 // cannot engage, and the session's halts. Its emergency stop (emergencyStopButton(), meant for an
-// always-visible toolbar, and the Esc key in every window of the app, modal dialogs included)
+// always-visible safety strip, and the Esc key in every window of the app, modal dialogs included)
 // stops the robot at once, with or without teleoperation running.
 //
 // The dead-man is a heartbeat: while Space or the button is held, a timer calls
