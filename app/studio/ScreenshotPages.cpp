@@ -11,8 +11,10 @@
 #include <QDateTime>
 #include <QDockWidget>
 #include <QObject>
+#include <QScrollArea>
 #include <QTimer>
 
+#include <algorithm>
 #include <memory>
 
 namespace pamc::studio {
@@ -69,7 +71,18 @@ void showMultiPose(ui::Studio& studio, ui::MainWindow& window, std::function<voi
     done(error);
   };
   connections->push_back(QObject::connect(panel, &ui::MultiPosePanel::solved, panel, [panel, &window, finish] {
-    window.resizeDocks({panel}, {760}, Qt::Horizontal);  // room for the table's columns
+    // Room for the table's columns, and still for the 3D view on a laptop screen; the panel
+    // scrolled down to the results, as the operator would.
+    window.resizeDocks({panel}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);
+    auto* scroll = qobject_cast<QScrollArea*>(panel->widget());
+    auto* table = panel->findChild<QWidget*>(QStringLiteral("multiPoseResults"));
+    if (scroll && table) {
+      QTimer::singleShot(200, panel, [scroll, table, finish] {
+        scroll->ensureWidgetVisible(table, 0, 0);
+        finish(QString());
+      });
+      return;
+    }
     finish(QString());
   }));
   connections->push_back(QObject::connect(panel, &ui::MultiPosePanel::driveFinished, panel, [panel, finish](bool ok) {
@@ -102,7 +115,12 @@ void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWind
     if (!comparison) return done(QObject::tr("this build has no comparison page"));
     comparison->show();
     comparison->raise();
-    return done(QString());
+    // Wider for its columns, once the tab in front has been laid out.
+    QTimer::singleShot(200, &studio, [&window, comparison, done] {
+      window.resizeDocks({comparison}, {std::min(760, window.width() * 45 / 100)}, Qt::Horizontal);
+      done(QString());
+    });
+    return;
   }
   if (page == QLatin1String("pamc")) {
     studio.calibrationPanel()->raise();
