@@ -1,5 +1,7 @@
 #include "pamc/ui/CalibrationPanel.h"
 
+#include "pamc/ui/Theme.h"
+
 #include "pamc/core/Calibration.h"
 #include "pamc/core/Deviation.h"
 #include "pamc/core/Errors.h"
@@ -250,7 +252,7 @@ void CalibrationPanel::fail(const QString& why) {
   if (sequencer_) sequencer_->cancel(why.toStdString());
   capturing_ = false;
   timer_->stop();
-  message_->setStyleSheet(QStringLiteral("color: #d23030;"));
+  message_->setStyleSheet(QStringLiteral("color: %1;").arg(signalColourName(Signal::Danger, palette())));
   message_->setText(why);
   updateButtons();
   if (wasCapturing) emit finished(false);
@@ -268,7 +270,7 @@ void CalibrationPanel::finish() {
     fail(tr("Calibration refused: %1").arg(QString::fromUtf8(e.what())));
     return;
   }
-  message_->setStyleSheet(QStringLiteral("color: #2e9e44;"));
+  message_->setStyleSheet(QStringLiteral("color: %1;").arg(signalColourName(Signal::Good, palette())));
   message_->setText(tr("Calibrated from %1 frames in %2 s. Save keeps it; Apply makes it active.")
                         .arg(samples_.samples.size())
                         .arg(result_->duration_s.value_or(0.0), 0, 'f', 1));
@@ -301,7 +303,7 @@ void CalibrationPanel::showResult() {
   } else {
     html += tr("<br>No previous calibration to compare with.");
   }
-  for (const std::string& w : r.warnings) html += tr("<br><span style='color:#c08a00'>Warning: %1</span>").arg(QString::fromStdString(w).toHtmlEscaped());
+  for (const std::string& w : r.warnings) html += tr("<br><span style='color:%1'>Warning: %2</span>").arg(signalColourName(Signal::Warning, palette()), QString::fromStdString(w).toHtmlEscaped());
   details_->setText(html);
 }
 
@@ -310,7 +312,7 @@ bool CalibrationPanel::save() {
   QString error;
   const QString path = store_->save(*result_, &error);
   if (path.isEmpty()) {
-    message_->setStyleSheet(QStringLiteral("color: #d23030;"));
+    message_->setStyleSheet(QStringLiteral("color: %1;").arg(signalColourName(Signal::Danger, palette())));
     message_->setText(tr("Not saved: %1").arg(error));
     return false;
   }

@@ -260,32 +260,32 @@ void MultiPosePanel::setSolver(Solver solver) {
 QString MultiPosePanel::message() const { return message_->text(); }
 QString MultiPosePanel::observabilityText() const { return observabilityLabel_->text(); }
 
-void MultiPosePanel::setMessage(const QString& text, const char* colour) {
-  message_->setStyleSheet(colour ? QStringLiteral("color: %1;").arg(QLatin1String(colour)) : QString());
+void MultiPosePanel::setMessage(const QString& text, std::optional<Signal> signal) {
+  message_->setStyleSheet(signal ? QStringLiteral("color: %1;").arg(signalColourName(*signal, palette())) : QString());
   message_->setText(text);
 }
 
 bool MultiPosePanel::checkDevices(bool needRobotCommands) {
   if (!session_->hasTracker() || !session_->hasRobot()) {
-    setMessage(tr("Connect a tracker and a robot first (Devices panel)."), "#d23030");
+    setMessage(tr("Connect a tracker and a robot first (Devices panel)."), Signal::Danger);
     return false;
   }
   const auto state = session_->latestRobotState();
   if (!state) {
-    setMessage(tr("No robot state has arrived yet: check the robot's link."), "#d23030");
+    setMessage(tr("No robot state has arrived yet: check the robot's link."), Signal::Danger);
     return false;
   }
   if (state->error_code != 0) {
-    setMessage(tr("The robot reports error 0x%1: clear it first.").arg(state->error_code, 0, 16), "#d23030");
+    setMessage(tr("The robot reports error 0x%1: clear it first.").arg(state->error_code, 0, 16), Signal::Danger);
     return false;
   }
   if (!session_->latestFrame()) {
-    setMessage(tr("No tracker frame has arrived yet: check the tracker's link."), "#d23030");
+    setMessage(tr("No tracker frame has arrived yet: check the tracker's link."), Signal::Danger);
     return false;
   }
   if (needRobotCommands && busy_) {
     if (const QString why = busy_(); !why.isEmpty()) {
-      setMessage(tr("The robot cannot be driven now: %1").arg(why), "#d23030");
+      setMessage(tr("The robot cannot be driven now: %1").arg(why), Signal::Danger);
       return false;
     }
   }
@@ -299,7 +299,7 @@ bool MultiPosePanel::planPoses() {
   const auto chain = core::robotModelByName(config.robot_model);
   if (!chain) {
     setMessage(tr("Unknown robot model \"%1\" in the studio configuration.").arg(QString::fromStdString(config.robot_model)),
-               "#d23030");
+               Signal::Danger);
     return false;
   }
   const std::string body = markerBody().toStdString();
@@ -311,7 +311,7 @@ bool MultiPosePanel::planPoses() {
                                           store_->active() ? std::optional(store_->active()->result.X_WB) : std::nullopt,
                                           static_cast<std::uint64_t>(samples_.samples.size() + 1));
   } catch (const core::InputError& e) {
-    setMessage(QString::fromUtf8(e.what()), "#d23030");
+    setMessage(QString::fromUtf8(e.what()), Signal::Danger);
     return false;
   }
 
@@ -352,7 +352,7 @@ void MultiPosePanel::finishPlan(const PlanOutcome& outcome) {
   nextPose_ = 0;
   if (!plan_) {
     updateScene();
-    setMessage(tr("No plan: %1").arg(outcome.error), "#d23030");
+    setMessage(tr("No plan: %1").arg(outcome.error), Signal::Danger);
     updateButtons();
     emit planned(false);
     return;
@@ -397,7 +397,7 @@ void MultiPosePanel::cancelWork() {
   solveWatcher_ = nullptr;
   endWork();
   setMessage(solving ? tr("Solve cancelled; nothing of it was kept.") : tr("Planning cancelled; the previous plan stays."),
-             "#c08a00");
+             Signal::Warning);
   updateButtons();
 }
 
@@ -422,18 +422,18 @@ QString MultiPosePanel::pathProblem(const std::vector<double>& from, int firstPo
 bool MultiPosePanel::drive() {
   if (isBusy()) return false;
   if (!plan_) {
-    setMessage(tr("Plan the poses first."), "#d23030");
+    setMessage(tr("Plan the poses first."), Signal::Danger);
     return false;
   }
   if (nextPose_ >= static_cast<int>(plan_->poses.size())) {
-    setMessage(tr("Every planned pose is captured: Solve, or plan again."), "#d23030");
+    setMessage(tr("Every planned pose is captured: Solve, or plan again."), Signal::Danger);
     return false;
   }
   if (!checkDevices(true)) return false;
   // Every straight joint move of the drive, checked before anything moves.
   captureConfig_ = config_();
   if (const QString problem = pathProblem(session_->latestRobotState()->joints_rad, nextPose_); !problem.isEmpty()) {
-    setMessage(tr("Not driven: %1. Plan again, or move the robot clear first.").arg(problem), "#d23030");
+    setMessage(tr("Not driven: %1. Plan again, or move the robot clear first.").arg(problem), Signal::Danger);
     return false;
   }
   const int remaining = static_cast<int>(plan_->poses.size()) - nextPose_;
@@ -455,7 +455,7 @@ bool MultiPosePanel::drive() {
   captureConfig_ = config_();
   auto robot = session_->sharedRobot();
   if (!robot) {
-    setMessage(tr("The robot is not connected."), "#d23030");
+    setMessage(tr("The robot is not connected."), Signal::Danger);
     return false;
   }
   std::shared_ptr<const core::CollisionModel> collision;
@@ -466,7 +466,7 @@ bool MultiPosePanel::drive() {
     collision = std::make_shared<const core::CollisionModel>(*chain, captureConfig_.safety, X_WB, captureConfig_.X_FT);
     sequencer_ = makeSequencer();
   } catch (const std::exception& e) {
-    setMessage(tr("Not driven: %1").arg(QString::fromUtf8(e.what())), "#d23030");
+    setMessage(tr("Not driven: %1").arg(QString::fromUtf8(e.what())), Signal::Danger);
     return false;
   }
   samples_.X_FTc = planBody_ == captureConfig_.crbm_body ? std::optional(captureConfig_.X_FTc) : std::nullopt;
@@ -516,7 +516,7 @@ void MultiPosePanel::stop() {
                              static_cast<int>(samples_.samples.size()))
                               .arg(nextPose_ + 1)
                         : tr("Capture cancelled; nothing was kept from it."),
-             "#c08a00");
+             Signal::Warning);
   updateScene();
   updateButtons();
   if (wasDriving) emit driveFinished(false);
@@ -527,7 +527,7 @@ bool MultiPosePanel::captureHere() {
   if (!checkDevices(false)) return false;
   const std::string body = markerBody().toStdString();
   if (body.empty()) {
-    setMessage(tr("Name the marker body first."), "#d23030");
+    setMessage(tr("Name the marker body first."), Signal::Danger);
     return false;
   }
   if (planBody_ != body) {
@@ -539,7 +539,7 @@ bool MultiPosePanel::captureHere() {
   try {
     sequencer_ = makeSequencer();
   } catch (const std::exception& e) {
-    setMessage(QString::fromUtf8(e.what()), "#d23030");
+    setMessage(QString::fromUtf8(e.what()), Signal::Danger);
     return false;
   }
   samples_.X_FTc = planBody_ == captureConfig_.crbm_body ? std::optional(captureConfig_.X_FTc) : std::nullopt;
@@ -614,7 +614,7 @@ void MultiPosePanel::finishSequence() {
   setMessage(tr("All %1 poses captured in %2 s.")
                  .arg(plan_->poses.size())
                  .arg(static_cast<double>(nowMs() - driveStartedMs_) / 1000.0, 0, 'f', 1),
-             "#2e9e44");
+             Signal::Good);
   updateScene();
   updateButtons();
   emit driveFinished(true);
@@ -629,7 +629,7 @@ void MultiPosePanel::fail(const QString& why) {
   timer_->stop();
   phase_ = Phase::Idle;
   driving_ = false;
-  setMessage(why, "#d23030");
+  setMessage(why, Signal::Danger);
   updateScene();
   updateButtons();
   if (wasBusy && wasDriving) emit driveFinished(false);
@@ -665,10 +665,11 @@ void MultiPosePanel::updateObservability() {
   const auto& r = *observability_;
   QString text;
   if (!r.refusal.empty()) {
-    observabilityLabel_->setStyleSheet(QStringLiteral("color: #d23030;"));
+    observabilityLabel_->setStyleSheet(QStringLiteral("color: %1;").arg(signalColourName(Signal::Danger, palette())));
     text = tr("Not observable yet (%1 samples): %2").arg(n).arg(QString::fromStdString(r.refusal));
   } else {
-    observabilityLabel_->setStyleSheet(r.warnings.empty() ? QStringLiteral("color: #2e9e44;") : QStringLiteral("color: #c08a00;"));
+    observabilityLabel_->setStyleSheet(
+        QStringLiteral("color: %1;").arg(signalColourName(r.warnings.empty() ? Signal::Good : Signal::Warning, palette())));
     text = tr("Observable (%1 samples): largest rotation %2°, about a second axis %3° (dominant axis %4 in the flange).")
                .arg(n)
                .arg(r.largest_rotation_rad * kDegPerRad, 0, 'f', 1)
@@ -682,7 +683,7 @@ void MultiPosePanel::updateObservability() {
 bool MultiPosePanel::solve() {
   if (isBusy()) return false;
   if (samples_.samples.size() < 3) {
-    setMessage(tr("At least 3 samples are needed to solve (%1 so far).").arg(samples_.samples.size()), "#d23030");
+    setMessage(tr("At least 3 samples are needed to solve (%1 so far).").arg(samples_.samples.size()), Signal::Danger);
     return false;
   }
   outcomes_.clear();
@@ -751,14 +752,14 @@ void MultiPosePanel::finishSolve(std::vector<MethodOutcome> outcomes) {
   });
   updateTable();
   if (solvedCount == 0) {
-    setMessage(tr("Every method refused these samples; the table says why."), "#d23030");
+    setMessage(tr("Every method refused these samples; the table says why."), Signal::Danger);
   } else {
     setMessage(tr("%1 of %2 methods solved from %3 samples; ml is recommended. Save keeps the selected one; Apply "
                   "makes it active.")
                    .arg(solvedCount)
                    .arg(outcomes_.size())
                    .arg(samples_.samples.size()),
-               "#2e9e44");
+               Signal::Good);
     selectMethod(core::kDefaultMethod);
   }
   updateButtons();
@@ -788,7 +789,7 @@ bool MultiPosePanel::save() {
   QString error;
   const QString path = store_->save(*result, &error);
   if (path.isEmpty()) {
-    setMessage(tr("Not saved: %1").arg(error), "#d23030");
+    setMessage(tr("Not saved: %1").arg(error), Signal::Danger);
     return false;
   }
   savedPaths_[row] = path;

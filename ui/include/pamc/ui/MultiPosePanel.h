@@ -41,6 +41,7 @@
 #include "pamc/devices/Robot.h"
 #include "pamc/devices/capture/CaptureSequencer.h"
 #include "pamc/ui/MethodResultsTable.h"
+#include "pamc/ui/Theme.h"
 
 #include <QDockWidget>
 #include <QFutureWatcher>
@@ -158,7 +159,7 @@ class MultiPosePanel : public QDockWidget {
   void takeSamples();
   void finishSequence();
   void fail(const QString& why);
-  void setMessage(const QString& text, const char* colour = nullptr);
+  void setMessage(const QString& text, std::optional<Signal> signal = std::nullopt);
   void updateObservability();
   void updateTable();
   void updateScene();
