@@ -57,6 +57,8 @@ add_library(pamc_ui
   src/SceneFallbackWidget.cpp
   src/SceneFallbackWidget.h
   src/SceneModel.cpp
+  src/SceneModelUpdater.cpp
+  include/pamc/ui/SceneModelUpdater.h
   src/SceneStyle.cpp
   src/SceneView.cpp
   src/SurfaceFormat.cpp

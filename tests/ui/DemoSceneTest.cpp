@@ -1,6 +1,7 @@
 #include "pamc/ui/DemoScene.h"
 
 #include "pamc/core/Errors.h"
+#include "pamc/core/Formats.h"
 #include "pamc/core/kinematics/SerialChain.h"
 
 #include <QFile>
@@ -57,6 +58,19 @@ TEST(DemoScene, FramesAreConsistentWithTheRobotModelAndTheCrbmMount) {
   EXPECT_TRUE(model.trackedBodies().at(config.crbm_body).X_WBody.isApprox(*model.frame("Tc")));
   EXPECT_EQ(model.trackedBodies().at(config.crbm_body).markers_mm.size(), 4u);
   EXPECT_TRUE(model.trackedBodies().count(config.reference_body));
+
+  // The arm as the collision model sizes it (five capsules from the base column to the flange),
+  // the floor, the camera on T and the tracker where the file puts it.
+  ASSERT_EQ(model.robotLinks().size(), 5u);
+  EXPECT_EQ(model.robotLinks().front().name, "base");
+  EXPECT_NEAR(model.robotLinks().front().radius_mm, 53.5, 1e-9);
+  ASSERT_TRUE(model.floor());
+  EXPECT_EQ(*model.floor(), config.safety.floor_z_mm);
+  ASSERT_TRUE(model.cameraBody());
+  EXPECT_EQ(model.cameraBody()->body_max_T_mm, config.safety.camera_volume_mm.max_mm);
+  EXPECT_TRUE(model.trackerBody());
+  ASSERT_TRUE(model.frame("K"));
+  EXPECT_TRUE(model.frame("K")->isApprox(core::poseFromJson(doc["tracker_in_world"], "tracker_in_world"), 1e-9));
 }
 
 class DemoSceneRejects : public ::testing::Test {
@@ -108,6 +122,12 @@ TEST_F(DemoSceneRejects, ABadPoseAndTwoMarkers) {
   doc = resourceJson();
   doc["reference_markers"] = {{0, 0, 0}, {1, 0, 0}};
   EXPECT_NE(loadError(doc).find("reference_markers"), std::string::npos);
+}
+
+TEST_F(DemoSceneRejects, ABadTrackerPose) {
+  nlohmann::json doc = resourceJson();
+  doc["tracker_in_world"][0][0] = 2.0;
+  EXPECT_NE(loadError(doc).find("tracker_in_world"), std::string::npos);
 }
 
 TEST(DemoScene, PostureMustMatchTheConfiguredRobot) {

@@ -1,14 +1,21 @@
 #include "pamc/ui/SceneModel.h"
+#include "pamc/core/safety/CollisionModel.h"
+#include "pamc/devices/sim/SimulatedDevices.h"
+#include "pamc/ui/DeviceSession.h"
+#include "pamc/ui/SceneModelUpdater.h"
 #include "pamc/ui/SceneStyle.h"
 
 #include <QSignalSpy>
+#include <QTest>
 
 #include "UiTestSupport.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace pamc::ui {
 namespace {
@@ -162,9 +169,145 @@ TEST(SceneModel, BodyVisibilityChangesSignalOnlyWhenItChanges) {
   EXPECT_FALSE(model.trackedBodies().at("C").visible);
 }
 
+TEST(SceneModel, RobotLinksAreValidatedFramedAndClearedWithTheRobot) {
+  SceneModel model;
+  QSignalSpy spy(&model, &SceneModel::changed);
+  const core::Capsule upper{"upper arm", Eigen::Vector3d(0, 0, 240), Eigen::Vector3d(0, 256, 240), 55.0};
+  model.setRobotJointFrames({core::Pose::Identity(), translation(0, 0, 240)});
+  model.setRobotLinks({upper});
+  ASSERT_EQ(model.robotLinks().size(), 1u);
+  EXPECT_EQ(partsOf(spy), (std::vector<ScenePart>{ScenePart::Robot, ScenePart::Robot}));
+  // Both ends are part of what the camera frames.
+  const auto points = model.pointsInWorld();
+  EXPECT_NE(std::find_if(points.begin(), points.end(), [](const Eigen::Vector3d& p) { return p.isApprox(Eigen::Vector3d(0, 256, 240)); }),
+            points.end());
+
+  core::Capsule flat = upper;
+  flat.radius_mm = 0.0;
+  EXPECT_THROW(model.setRobotLinks({flat}), std::invalid_argument);
+  core::Capsule broken = upper;
+  broken.b_mm.x() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    model.setRobotLinks({broken});
+    ADD_FAILURE() << "a non-finite link was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("upper arm"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(model.robotLinks().size(), 1u) << "a rejected link replaced the good one";
+
+  model.clearRobot();
+  EXPECT_TRUE(model.robotLinks().empty());
+  EXPECT_TRUE(model.robotJointFrames().empty());
+}
+
+TEST(SceneModel, FloorSignalsOnlyWhenItChangesAndMovesWithTheBase) {
+  SceneModel model;
+  QSignalSpy spy(&model, &SceneModel::changed);
+  model.setFloor(-50.0);
+  model.setFloor(-50.0);
+  EXPECT_EQ(partsOf(spy), std::vector<ScenePart>{ScenePart::Floor});
+  ASSERT_TRUE(model.floor());
+  EXPECT_EQ(*model.floor(), -50.0);
+  EXPECT_THROW(model.setFloor(std::numeric_limits<double>::infinity()), std::invalid_argument);
+  spy.clear();
+  model.setFrame("B", translation(0, 0, 400));
+  const auto parts = partsOf(spy);
+  EXPECT_NE(std::find(parts.begin(), parts.end(), ScenePart::Floor), parts.end());
+  model.setFloor(std::nullopt);
+  EXPECT_FALSE(model.floor());
+}
+
+TEST(SceneModel, CameraAndTrackerBodiesAreValidatedAndFramedWhereTheirFramesAre) {
+  SceneModel model;
+  QSignalSpy spy(&model, &SceneModel::changed);
+  core::LocalBox volume{{-60, -60, -40}, {60, 60, 160}};
+  model.setCameraBody(CameraBody::fromCameraVolume(volume));
+  model.setTrackerBody(TrackerBody::fusionTrack500());
+  EXPECT_EQ(partsOf(spy), (std::vector<ScenePart>{ScenePart::Devices, ScenePart::Devices}));
+  ASSERT_TRUE(model.cameraBody());
+  EXPECT_EQ(model.cameraBody()->body_max_T_mm, Eigen::Vector3d(60, 60, 160));
+  // Nothing to frame while neither T nor K is known.
+  EXPECT_TRUE(model.pointsInWorld().empty());
+  model.setFrame("K", translation(0, -2000, 0));
+  const auto points = model.pointsInWorld();
+  // K's origin and the housing's eight corners, in W.
+  ASSERT_EQ(points.size(), 9u);
+  const TrackerBody ft = TrackerBody::fusionTrack500();
+  EXPECT_TRUE(points.back().isApprox(Eigen::Vector3d(ft.housing_max_K_mm.x(), -2000 + ft.housing_max_K_mm.y(), ft.housing_max_K_mm.z())));
+  // The tracker is context: not framed by the camera presets.
+  EXPECT_TRUE(model.pointsInWorld(false).empty());
+  // fusionTrack 500's bar, as the manual draws it: 530 mm wide, 80 mm high.
+  EXPECT_NEAR(ft.housing_max_K_mm.x() - ft.housing_min_K_mm.x(), 530.0, 1e-9);
+  EXPECT_NEAR(ft.housing_max_K_mm.y() - ft.housing_min_K_mm.y(), 80.0, 1e-9);
+
+  core::LocalBox empty{{0, 0, 0}, {10, 0, 10}};
+  try {
+    model.setCameraBody(CameraBody::fromCameraVolume(empty));
+    ADD_FAILURE() << "an empty camera body was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("axis y"), std::string::npos) << e.what();
+  }
+  TrackerBody inverted = ft;
+  inverted.far_mm = inverted.near_mm;
+  EXPECT_THROW(model.setTrackerBody(inverted), std::invalid_argument);
+  CameraBody wide = CameraBody::fromCameraVolume(volume);
+  wide.horizontalFov_rad = 3.5;
+  EXPECT_THROW(model.setCameraBody(wide), std::invalid_argument);
+  EXPECT_TRUE(model.cameraBody() && model.trackerBody()) << "a rejected body replaced the good one";
+}
+
+// The one feed from devices to the scene, on the simulated studio: the arm as the collision
+// model's capsules, the tracker K where the reference W says it is, the flange and camera frames
+// by forward kinematics of the cached model, and nothing new fed while no new data arrives.
+TEST(SceneModelUpdater, FeedsTheArmTheTrackerAndTheFlangeFromTheSimulatedStudio) {
+  DeviceSession session;
+  QString error;
+  ASSERT_TRUE(session.connectTracker(QStringLiteral("sim://"), &error)) << error.toStdString();
+  ASSERT_TRUE(session.connectRobot(QStringLiteral("sim://"), &error)) << error.toStdString();
+  SceneModel model;
+  SceneModelUpdater feed(&session, &model);
+  const core::StudioConfig config;
+  feed.setConfig(config);
+  ASSERT_TRUE(feed.chain());
+  EXPECT_EQ(feed.chain()->name(), "rm65b");
+  EXPECT_TRUE(model.floor() && model.cameraBody() && model.trackerBody());
+  const core::CollisionModel collision(*feed.chain(), config.safety, core::Pose::Identity(), config.X_FT);
+  feed.setCollisionModel(&collision);
+  QSignalSpy ready(&feed, &SceneModelUpdater::liveSceneReady);
+
+  ASSERT_TRUE(QTest::qWaitFor([&] { return model.robotLinks().size() == 5 && model.frame("K").has_value(); }, 10000))
+      << "the feed did not deliver the arm and the tracker";
+  EXPECT_EQ(ready.count(), 1);
+  EXPECT_TRUE(feed.liveBodies() && feed.liveRobot());
+
+  // The tracker where W says it is: X_WK = X_KW^-1 of the simulated truth (the reference is static).
+  const core::Pose X_KW = session.simulatedStudio()->withStudio([](devices::SimulatedStudio& s) { return s.truth().X_KW; });
+  // (Within the tracker's noise: a few hundredths of a degree at the reference's 1.9 m.)
+  EXPECT_LT((model.frame("K")->translation() - X_KW.inverse().translation()).norm(), 5.0);
+
+  // The drawn links are the collision model's at the drawn posture, and F ends the chain.
+  const auto state = session.latestRobotState();
+  ASSERT_TRUE(state);
+  const std::vector<core::Capsule>& links = model.robotLinks();
+  EXPECT_EQ(links.front().name, "base");
+  EXPECT_NEAR(links.front().radius_mm, 53.5, 1e-9);
+  EXPECT_NEAR((links.front().b_mm - links.front().a_mm).norm(), 240.5, 1e-6);
+  const auto X_WF = model.frame("F");
+  ASSERT_TRUE(X_WF);
+  EXPECT_TRUE((model.X_WB() * model.robotJointFrames().back()).translation().isApprox(X_WF->translation(), 1e-3) ||
+              state->X_BF.has_value());
+  EXPECT_TRUE((*X_WF * config.X_FT).isApprox(*model.frame("T"), 1e-9));
+
+  // A robot that is gone is no longer drawn.
+  session.disconnectRobot();
+  feed.devicesChanged();
+  EXPECT_TRUE(model.robotLinks().empty());
+  EXPECT_FALSE(model.frame("F"));
+}
+
 TEST(SceneStyle, StudioDefaultsLabelTheProjectFramesAndDefaultOthersToTheirName) {
   const SceneStyle style = SceneStyle::studioDefaults();
-  for (const char* name : {"W", "B", "F", "Tc", "T", "C"}) {
+  for (const char* name : {"W", "B", "F", "Tc", "T", "C", "K"}) {
     EXPECT_EQ(style.frameStyle(name).label, QString::fromLatin1(name));
     EXPECT_TRUE(style.frameStyle(name).visible);
   }

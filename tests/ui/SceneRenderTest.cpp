@@ -196,6 +196,91 @@ TEST_F(SceneRender, KeepOutBoxesAreDrawnTranslucentInTheirOwnFrame) {
   EXPECT_TRUE(colourNear(image_, at(60, -200, 50), background_, 0, 4)) << "a removed box is still drawn";
 }
 
+TEST_F(SceneRender, TheArmIsShadedSolidsOfItsLinksRadii) {
+  model_.setRobotJointFrames({core::Pose::Identity(), translation(0, 0, 300), translation(0, 250, 300)});
+  model_.setRobotLinks({{"column", Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 300), 50.0},
+                        {"arm", Eigen::Vector3d(0, 0, 300), Eigen::Vector3d(0, 250, 300), 30.0}});
+  model_.setFrame("lo", translation(0, -300, -100));  // room around the arm
+  model_.setFrame("hi", translation(0, 400, 450));
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  auto lit = [&](const QColor& c) { return !close(c, background_, 10); };
+  // As wide as the column's radius (50 mm), not as the style's thin default: drawn 35 mm off the
+  // axis, and nothing 70 mm off it.
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 35, 150), 0, lit)) << "the column is thinner than its radius";
+  EXPECT_TRUE(anyPixelNear(image_, at(0, -35, 150), 0, lit));
+  EXPECT_TRUE(colourNear(image_, at(0, 70, 150), background_, 1, 4)) << "the column is wider than its radius";
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 125, 320), 0, lit)) << "the arm is thinner than its radius";
+  EXPECT_TRUE(colourNear(image_, at(0, 125, 350), background_, 1, 4));
+  // Shaded: across the column the brightness changes (lit solids, not flat ribbons).
+  const QColor middle = image_.pixelColor(at(0, 0, 150).toPoint()), rim = image_.pixelColor(at(0, 45, 150).toPoint());
+  EXPECT_GT(std::abs(middle.value() - rim.value()), 12) << middle.name().toStdString() << " vs " << rim.name().toStdString();
+  // A joint housing about joint 1's axis (z of its frame) at (0, 0, 300): wider than the arm.
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 0, 300 + 30 + 12), 0, lit)) << "no housing about the joint";
+
+  // A new posture moves the same solids.
+  model_.setRobotLinks({{"column", Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 300), 50.0},
+                        {"arm", Eigen::Vector3d(0, 0, 300), Eigen::Vector3d(0, -250, 300), 30.0}});
+  render();
+  EXPECT_TRUE(colourNear(image_, at(0, 125, 320), background_, 1, 4)) << "the arm is still drawn at its old place";
+  EXPECT_TRUE(anyPixelNear(image_, at(0, -125, 320), 0, lit));
+}
+
+TEST_F(SceneRender, FloorGridUnderTheBase) {
+  model_.setFrame("W", core::Pose::Identity());
+  model_.setFloor(-20.0);
+  view_->setCameraPreset(CameraPreset::Top);
+  render();
+  const SceneStyle& style = view_->sceneStyle();
+  // A line every 100 mm (Top: x of W runs down the screen), the plane between them lighter than
+  // the background.
+  EXPECT_TRUE(colourNear(image_, at(100, 150, -20), style.floorMinorColor, 1, 14)) << "no grid line at x = 100 mm";
+  EXPECT_TRUE(colourNear(image_, at(150, 150, -20), style.background.lighter(118), 1, 6)) << "no floor plane";
+  EXPECT_FALSE(colourNear(image_, at(150, 150, -20), background_, 0, 2));
+  model_.setFloor(std::nullopt);
+  render();
+  EXPECT_TRUE(colourNear(image_, at(150, 150, -20), background_, 0, 2)) << "the floor stayed";
+}
+
+TEST_F(SceneRender, CameraFrustumRunsAlongTsPlusZAndTheTrackerShowsItsVolume) {
+  model_.setFrame("T", core::Pose::Identity());
+  const CameraBody camera = CameraBody::fromCameraVolume({{-60, -60, -40}, {60, 60, 160}});
+  model_.setCameraBody(camera);
+  model_.setFrame("lo", translation(0, -500, -500));
+  model_.setFrame("hi", translation(0, 500, 500));
+  view_->setCameraPreset(CameraPreset::Front);  // from +x: z up, y to the right
+  render();
+  const SceneStyle& style = view_->sceneStyle();
+  // An edge of the frustum from the optical centre along +z (the contract's optical axis), at
+  // 0.9 of its depth; its mirror image along -z is not drawn.
+  const double th = std::tan(0.5 * camera.horizontalFov_rad), tv = std::tan(0.5 * camera.verticalFov_rad);
+  const double z = 0.9 * camera.frustumDepth_mm;
+  EXPECT_TRUE(colourNear(image_, at(z * th, z * tv, z), style.frustumColor, 2, 20)) << "no frustum edge along +z";
+  EXPECT_FALSE(colourNear(image_, at(z * th, z * tv, -z), style.frustumColor, 2, 20)) << "a frustum along -z";
+  // The body: solid at the back of the optical centre, off T's axes.
+  EXPECT_FALSE(colourNear(image_, at(0, -30, -20), background_, 0, 3)) << "no camera body";
+
+  model_.setCameraBody(std::nullopt);
+  const TrackerBody tracker = TrackerBody::fusionTrack500();
+  model_.setTrackerBody(tracker);
+  model_.setFrame("K", translation(0, 0, -1000));
+  model_.setFrame("lo", translation(0, -1500, -1200));
+  model_.setFrame("hi", translation(0, 1500, 1500));
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  const double cx = 0.5 * (tracker.housing_min_K_mm.x() + tracker.housing_max_K_mm.x());
+  const double ht = std::tan(0.5 * tracker.horizontalAngle_rad), vt = std::tan(0.5 * tracker.verticalAngle_rad);
+  // A side edge of the measurement volume halfway between near and far, in front of the bar
+  // (K's +z); the bar itself, dark, where K is.
+  const double zk = 0.5 * (tracker.near_mm + tracker.far_mm);
+  const QPointF edge = at(cx - zk * ht, zk * vt, -1000 + zk);
+  EXPECT_TRUE(colourNear(image_, edge, style.trackerVolumeColor, 2, 20)) << "no measurement volume";
+  EXPECT_FALSE(colourNear(image_, at(cx, 0, -1000 - 50), background_, 0, 2)) << "no tracker bar";
+  model_.removeFrame("K");
+  render();
+  EXPECT_FALSE(colourNear(image_, edge, style.trackerVolumeColor, 2, 20)) << "drawn without its frame K";
+}
+
 TEST_F(SceneRender, BurstsOfChangesAreCoalescedIntoOneRender) {
   model_.setFrame("W", core::Pose::Identity());
   render();

@@ -3,6 +3,7 @@
 #include "pamc/core/Errors.h"
 #include "pamc/core/Formats.h"
 #include "pamc/core/kinematics/SerialChain.h"
+#include "pamc/core/safety/CollisionModel.h"
 
 #include <QFile>
 
@@ -63,6 +64,9 @@ DemoSceneInfo loadDemoScene(SceneModel& model, const core::StudioConfig& config,
     throw core::InputError(file + ": format: expected \"pamc-demo-scene/1\", got " + format.dump());
 
   const core::Pose X_WB = core::poseFromJson(member(doc, "base_in_world", file), file + ": base_in_world");
+  std::optional<core::Pose> X_WK;
+  if (doc.contains("tracker_in_world"))
+    X_WK = core::poseFromJson(doc.at("tracker_in_world"), file + ": tracker_in_world");
 
   const std::optional<core::SerialChain> chain = core::robotModelByName(config.robot_model);
   if (!chain) throw core::InputError("studio configuration: robot_model: unknown model \"" + config.robot_model + "\"");
@@ -94,6 +98,16 @@ DemoSceneInfo loadDemoScene(SceneModel& model, const core::StudioConfig& config,
   std::vector<core::Pose> X_BJ{core::Pose::Identity()};
   for (const core::Pose& X_BLink : chain->linkFrames(q)) X_BJ.push_back(X_BLink);
   const core::Pose X_BF = X_BJ.back();
+  // The arm drawn as the collision model sizes it. The example has no calibration: keep-out boxes
+  // given in W are left out, as the studio does before X_WB is known.
+  std::vector<core::Capsule> links;
+  core::SafetyLimits limits = config.safety;
+  std::erase_if(limits.keep_out, [](const core::KeepOutBox& box) { return box.frame == core::KeepOutBox::Frame::World; });
+  try {
+    links = core::CollisionModel(*chain, limits, X_WB, X_FT).linkCapsules(q);
+  } catch (const core::InputError&) {
+    // No link dimensions for this model: the view draws the links between the joint origins.
+  }
   const core::Pose X_WF = X_WB * X_BF;
 
   model.setFrame("W", core::Pose::Identity());
@@ -101,8 +115,13 @@ DemoSceneInfo loadDemoScene(SceneModel& model, const core::StudioConfig& config,
   model.setFrame("F", X_WF);
   model.setFrame("Tc", X_WF * X_FTc);
   model.setFrame("T", X_WF * X_FT);
+  if (X_WK) model.setFrame(SceneModel::kTrackerFrame, *X_WK);
   model.setRobotJointFrames(std::move(X_BJ));
+  model.setRobotLinks(std::move(links));
   model.setWorkspaceBox(workspace);
+  model.setFloor(config.safety.floor_z_mm);
+  model.setCameraBody(CameraBody::fromCameraVolume(config.safety.camera_volume_mm));
+  model.setTrackerBody(TrackerBody::fusionTrack500());
   model.setTrackedBody(config.reference_body, TrackedBody{core::Pose::Identity(), referenceMarkers, true});
   model.setTrackedBody(config.crbm_body, TrackedBody{X_WF * X_FTc, crbmMarkers, true});
   return info;

@@ -1,5 +1,6 @@
 #include "pamc/ui/SceneModel.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace pamc::ui {
@@ -9,7 +10,47 @@ void requireFinite(const core::Pose& X, const std::string& what) {
   if (!X.matrix().allFinite()) throw std::invalid_argument(what + ": pose has a non-finite entry");
 }
 
+void requireBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::string& what) {
+  if (!lo.allFinite() || !hi.allFinite()) throw std::invalid_argument(what + ": non-finite corner");
+  for (int axis = 0; axis < 3; ++axis)
+    if (!(lo[axis] < hi[axis]))
+      throw std::invalid_argument(what + ": empty on axis " + std::string(1, "xyz"[axis]) + " (" +
+                                  std::to_string(lo[axis]) + " to " + std::to_string(hi[axis]) + " mm)");
+}
+
+void requireAngle(double angle_rad, const std::string& what) {
+  if (!(angle_rad > 0.0 && angle_rad < 3.1)) throw std::invalid_argument(what + ": opening angle outside (0, 3.1) rad");
+}
+
 }  // namespace
+
+// Housing: Atracsys, fusionTrack 500 user manual v4.5.2 (2020), Figure 3.2 (front view): 530 mm
+// wide and 80 mm high; section 7.2: the origin of the tracker's frame is the optical centre of
+// the left camera, x along the bar towards the right camera, z out of the front. The depth
+// (100 mm behind the lenses) and where the left camera sits in the bar (15 mm from its end) are
+// not given there: assumed.
+// Measurement volume: Atracsys publishes it as a pyramid-shaped volume in front of the bar; its
+// figures could not be found through this project's reference search (nor are they in
+// shared/design/devices.md), so the one drawn here is ASSUMED, not the vendor's: 0.5 m to 2.4 m
+// along +z, 75 degrees by 60 degrees, centred between the cameras. Replace these numbers with
+// the datasheet's once it is at hand.
+CameraBody CameraBody::fromCameraVolume(const core::LocalBox& volume_T) {
+  CameraBody camera;
+  camera.body_min_T_mm = volume_T.min_mm;
+  camera.body_max_T_mm = volume_T.max_mm;
+  return camera;
+}
+
+TrackerBody TrackerBody::fusionTrack500() {
+  TrackerBody t;
+  t.housing_min_K_mm = Eigen::Vector3d(-15.0, -40.0, -100.0);
+  t.housing_max_K_mm = Eigen::Vector3d(515.0, 40.0, 0.0);
+  t.near_mm = 500.0;
+  t.far_mm = 2400.0;
+  t.horizontalAngle_rad = 75.0 * 3.14159265358979323846 / 180.0;
+  t.verticalAngle_rad = 60.0 * 3.14159265358979323846 / 180.0;
+  return t;
+}
 
 SceneModel::SceneModel(QObject* parent) : QObject(parent) {}
 
@@ -25,6 +66,7 @@ void SceneModel::setFrame(const std::string& name, const core::Pose& X_WFrame) {
     emit changed(ScenePart::Ghost);
     emit changed(ScenePart::PlannedPoses);
     emit changed(ScenePart::KeepOut);
+    emit changed(ScenePart::Floor);
   }
 }
 
@@ -37,6 +79,7 @@ void SceneModel::removeFrame(const std::string& name) {
     emit changed(ScenePart::Ghost);
     emit changed(ScenePart::PlannedPoses);
     emit changed(ScenePart::KeepOut);
+    emit changed(ScenePart::Floor);
   }
 }
 
@@ -54,9 +97,53 @@ void SceneModel::setRobotJointFrames(std::vector<core::Pose> X_BJ) {
 }
 
 void SceneModel::clearRobot() {
-  if (robotJointFrames_.empty()) return;
+  if (robotJointFrames_.empty() && robotLinks_.empty()) return;
   robotJointFrames_.clear();
+  robotLinks_.clear();
   emit changed(ScenePart::Robot);
+}
+
+void SceneModel::setRobotLinks(std::vector<core::Capsule> links_B) {
+  for (const core::Capsule& link : links_B) {
+    const std::string what = "robot link \"" + link.name + "\"";
+    if (!link.a_mm.allFinite() || !link.b_mm.allFinite()) throw std::invalid_argument(what + ": non-finite end");
+    if (!(link.radius_mm > 0.0) || !std::isfinite(link.radius_mm))
+      throw std::invalid_argument(what + ": radius " + std::to_string(link.radius_mm) + " mm is not positive");
+  }
+  robotLinks_ = std::move(links_B);
+  emit changed(ScenePart::Robot);
+}
+
+void SceneModel::setFloor(std::optional<double> floor_z_B_mm) {
+  if (floor_z_B_mm && !std::isfinite(*floor_z_B_mm)) throw std::invalid_argument("floor: non-finite height");
+  if (floor_z_B_mm == floor_) return;
+  floor_ = floor_z_B_mm;
+  emit changed(ScenePart::Floor);
+}
+
+void SceneModel::setCameraBody(std::optional<CameraBody> camera) {
+  if (camera) {
+    requireBox(camera->body_min_T_mm, camera->body_max_T_mm, "camera body");
+    requireAngle(camera->horizontalFov_rad, "camera horizontal field of view");
+    requireAngle(camera->verticalFov_rad, "camera vertical field of view");
+    if (!(camera->frustumDepth_mm > 0.0) || !std::isfinite(camera->frustumDepth_mm))
+      throw std::invalid_argument("camera frustum: depth must be a positive distance");
+  }
+  camera_ = camera;
+  emit changed(ScenePart::Devices);
+}
+
+void SceneModel::setTrackerBody(std::optional<TrackerBody> tracker) {
+  if (tracker) {
+    requireBox(tracker->housing_min_K_mm, tracker->housing_max_K_mm, "tracker housing");
+    requireAngle(tracker->horizontalAngle_rad, "tracker volume horizontal angle");
+    requireAngle(tracker->verticalAngle_rad, "tracker volume vertical angle");
+    if (!(tracker->near_mm >= 0.0 && tracker->far_mm > tracker->near_mm) || !std::isfinite(tracker->far_mm))
+      throw std::invalid_argument("tracker volume: expected 0 <= near < far, got " + std::to_string(tracker->near_mm) +
+                                  " to " + std::to_string(tracker->far_mm) + " mm");
+  }
+  tracker_ = tracker;
+  emit changed(ScenePart::Devices);
 }
 
 void SceneModel::setTrackedBody(const std::string& name, TrackedBody body) {
@@ -151,9 +238,23 @@ core::Pose SceneModel::X_WB() const {
 
 std::vector<Eigen::Vector3d> SceneModel::pointsInWorld(bool includeWorkspace) const {
   std::vector<Eigen::Vector3d> points;
-  for (const auto& [name, X_WFrame] : frames_) points.push_back(X_WFrame.translation());
+  for (const auto& [name, X_WFrame] : frames_)
+    if (includeWorkspace || name != kTrackerFrame) points.push_back(X_WFrame.translation());
   const core::Pose X_WB = this->X_WB();
   for (const auto& X_BJ : robotJointFrames_) points.push_back(X_WB * X_BJ.translation());
+  for (const core::Capsule& link : robotLinks_) {
+    points.push_back(X_WB * link.a_mm);
+    points.push_back(X_WB * link.b_mm);
+  }
+  const auto boxCorners = [&points](const core::Pose& X_WBox, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    for (int corner = 0; corner < 8; ++corner)
+      points.push_back(X_WBox * Eigen::Vector3d((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
+                                                (corner & 4) ? hi.z() : lo.z()));
+  };
+  if (const auto X_WT = frame("T"); X_WT && camera_) boxCorners(*X_WT, camera_->body_min_T_mm, camera_->body_max_T_mm);
+  // The tracker usually stands two metres off: context, like the workspace box.
+  if (const auto X_WK = frame(kTrackerFrame); X_WK && tracker_ && includeWorkspace)
+    boxCorners(*X_WK, tracker_->housing_min_K_mm, tracker_->housing_max_K_mm);
   for (const auto& [name, body] : bodies_) {
     points.push_back(body.X_WBody.translation());
     for (const auto& m : body.markers_mm) points.push_back(body.X_WBody * m);

@@ -28,6 +28,7 @@ SceneStyle SceneStyle::studioDefaults() {
   style.frames["Tc"] = frame("Tc", 60.0, QColor(200, 255, 170));
   style.frames["T"] = frame("T", 70.0, QColor(255, 190, 230));
   style.frames["C"] = frame("C", 80.0, QColor(255, 200, 140));
+  style.frames["K"] = frame("K", 150.0, QColor(200, 190, 255));
   return style;
 }
 

@@ -17,6 +17,8 @@
 #include "pamc/ui/SceneView.h"
 #include "pamc/ui/TeleopPanel.h"
 
+#include "pamc/ui/SceneModelUpdater.h"
+
 #include <QAction>
 #include <QCloseEvent>
 #include <QDialog>
@@ -132,24 +134,22 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->addToolBar(Qt::TopToolBarArea, safety);
 
   createFileActions();
-  connect(session_, &DeviceSession::updated, this, &Studio::updateScene);
+  // The scene is fed by its own steady timer (SceneModelUpdater), not by the session's poll.
+  sceneFeed_ = new SceneModelUpdater(session_, window_->sceneModel(), this);
+  sceneFeed_->setConfig(config_);
+  sceneFeed_->setTeleopDriving([this] {
+    const core::TeleopState teleop = teleopPanel_->status().state;
+    return teleop == core::TeleopState::Engaged || teleop == core::TeleopState::Aligning;
+  });
+  connect(sceneFeed_, &SceneModelUpdater::liveSceneReady, this,
+          [this] { window_->sceneView()->setCameraPreset(CameraPreset::Oblique); });
   connect(session_, &DeviceSession::connectFailed, this,
           [this](const QString& device, const QString& uri, const QString& reason) {
             record(devices::EventKind::Device, tr("%1 not connected: %2: %3").arg(device, uri, reason));
           });
   connect(session_, &DeviceSession::devicesChanged, this, [this] {
     recordDeviceChanges();
-    SceneModel& model = *window_->sceneModel();
-    if (!session_->hasRobot() && liveRobot_) {
-      drawnJoints_.resize(0);
-      model.clearRobot();
-      model.removeFrame("F");
-      model.removeFrame("T");
-      liveRobot_ = false;
-    }
-    if (!session_->hasTracker() && liveBodies_) {
-      for (const auto& [name, body] : model.trackedBodies()) model.setTrackedBodyVisible(name, false);
-    }
+    sceneFeed_->devicesChanged();
     updateBase();
     updateStatus();
   });
@@ -163,23 +163,19 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
       record(devices::EventKind::Calibration, tr("no calibration active"));
     }
     rebuildCollisionModel();
-    framedLive_ = false;  // the robot moved to its calibrated place: frame again
+    sceneFeed_->reframe();  // the robot moved to its calibrated place: frame again
     updateBase();
     updateStatus();
     if (startup_.useSettings)
       QSettings().setValue(QStringLiteral("calibration/active"), store_->active() ? store_->active()->path : QString());
   });
   connect(teleopPanel_, &TeleopPanel::commandChanged, this, [this] {
-    const auto& q = teleopPanel_->status().last_command;
-    const auto chain = core::robotModelByName(config_.robot_model);
-    if (q && chain && q->size() == chain->dof()) window_->sceneModel()->setGhostFlange(chain->forward(*q));
-    else window_->sceneModel()->setGhostFlange(std::nullopt);
+    sceneFeed_->setCommandedJoints(teleopPanel_->status().last_command);
   });
   statusTimer_->setInterval(1000);
   connect(statusTimer_, &QTimer::timeout, this, &Studio::updateStatus);
   statusTimer_->start();
   window_->installEventFilter(this);
-  window_->sceneModel()->setKeepOutBoxes(config_.safety.keep_out);
   rebuildCollisionModel();
 }
 
@@ -238,8 +234,8 @@ bool Studio::loadCalibration(const QString& path, QString* error) {
 }
 
 void Studio::rebuildCollisionModel() {
+  sceneFeed_->setCollisionModel(nullptr);
   collision_.reset();
-  window_->sceneModel()->setClearance(std::nullopt);
   const auto chain = core::robotModelByName(config_.robot_model);
   if (!chain) return;
   core::SafetyLimits limits = config_.safety;
@@ -255,6 +251,7 @@ void Studio::rebuildCollisionModel() {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pamc-studio: no collision model for the clearance display: %s\n", e.what());
   }
+  sceneFeed_->setCollisionModel(collision_.get());
 }
 
 Studio::~Studio() {
@@ -365,8 +362,7 @@ void Studio::setConfig(const core::StudioConfig& config) {
   // A running loop was built from the old limits and mounts: it stops before they change.
   if (teleopPanel_->loopRunning()) teleopPanel_->disarm();
   config_ = config;
-  window_->sceneModel()->setWorkspaceBox(WorkspaceBox{config_.safety.workspace_min_mm, config_.safety.workspace_max_mm});
-  window_->sceneModel()->setKeepOutBoxes(config_.safety.keep_out);
+  sceneFeed_->setConfig(config_);
   rebuildCollisionModel();
   updateScene();
 }
@@ -458,79 +454,7 @@ void Studio::updateBase() {
   updateScene();
 }
 
-void Studio::updateScene() {
-  SceneModel& model = *window_->sceneModel();
-  std::optional<core::Pose> X_WTc;
-  if (const auto frame = session_->latestFrame()) {
-    if (!liveBodies_) {
-      // The tracker's bodies replace the example's; their marker layouts stay when names match.
-      std::vector<std::string> stale;
-      for (const auto& [name, body] : model.trackedBodies())
-        if (!frame->bodies.count(name)) stale.push_back(name);
-      for (const auto& name : stale) model.removeTrackedBody(name);
-      model.removeFrame("C");
-      liveBodies_ = true;
-    }
-    const std::string& reference = config_.reference_body;
-    for (const auto& [name, observation] : frame->bodies) {
-      std::optional<core::Pose> X_WBody =
-          name == reference ? (observation ? std::optional(core::Pose::Identity()) : std::nullopt)
-                            : devices::bodyInReference(*frame, name, reference);
-      if (!X_WBody) {
-        model.setTrackedBodyVisible(name, false);
-        continue;
-      }
-      const auto it = model.trackedBodies().find(name);
-      TrackedBody body = it != model.trackedBodies().end() ? it->second : TrackedBody{};
-      body.X_WBody = *X_WBody;
-      body.visible = true;
-      model.setTrackedBody(name, std::move(body));
-      if (name == config_.gripper_body) model.setFrame("C", *X_WBody);
-      if (name == config_.crbm_body) X_WTc = *X_WBody;
-    }
-    model.setFrame("W", core::Pose::Identity());
-  }
-
-  if (const auto state = session_->latestRobotState()) {
-    const auto chain = core::robotModelByName(config_.robot_model);
-    if (chain && static_cast<int>(state->joints_rad.size()) == chain->dof()) {
-      const core::JointVector q = Eigen::Map<const core::JointVector>(state->joints_rad.data(), chain->dof());
-      // Encoder noise changes every state by a few thousandths of a degree; redrawing the arm
-      // for that costs a full geometry rebuild per frame and shows nothing.
-      constexpr double kDeadbandRad = 0.01 * 3.14159265358979323846 / 180.0;
-      const bool moved = drawnJoints_.size() != q.size() || (q - drawnJoints_).cwiseAbs().maxCoeff() > kDeadbandRad ||
-                         !(drawnX_WB_.matrix() == model.X_WB().matrix());
-      if (!moved) {
-        if (!X_WTc) X_WTc = model.X_WB() * drawnX_BF_ * config_.X_FTc;
-      } else {
-        drawnJoints_ = q;
-        drawnX_WB_ = model.X_WB();
-        // The controller's flange pose when it reports one, else the model's.
-        drawnX_BF_ = state->X_BF.value_or(chain->forward(q));
-        std::vector<core::Pose> X_BJ{core::Pose::Identity()};
-        for (const core::Pose& X_BLink : chain->linkFrames(q)) X_BJ.push_back(X_BLink);
-        model.setRobotJointFrames(std::move(X_BJ));
-        const core::Pose X_WF = model.X_WB() * drawnX_BF_;
-        model.setFrame("F", X_WF);
-        model.setFrame("T", X_WF * config_.X_FT);
-        if (!X_WTc) X_WTc = X_WF * config_.X_FTc;  // predicted while the tracker does not see it
-      }
-      // The smallest clearance of the arm as it stands, while it moves (a planned move or
-      // teleoperation engaged).
-      const core::TeleopState teleop = teleopPanel_->status().state;
-      const bool moving = state->moving || teleop == core::TeleopState::Engaged || teleop == core::TeleopState::Aligning;
-      if (!moving || !collision_) model.setClearance(std::nullopt);
-      else if (moved || !model.clearance()) model.setClearance(collision_->clearance(q));
-      liveRobot_ = true;
-    }
-  }
-  if (X_WTc) model.setFrame("Tc", *X_WTc);
-  // Frame the live scene once both devices have delivered (the example's framing no longer fits).
-  if (liveBodies_ && liveRobot_ && !framedLive_) {
-    window_->sceneView()->setCameraPreset(CameraPreset::Oblique);
-    framedLive_ = true;
-  }
-}
+void Studio::updateScene() { sceneFeed_->update(); }
 
 void Studio::updateStatus() {
   recordDeviceChanges();

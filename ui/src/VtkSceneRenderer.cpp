@@ -6,6 +6,9 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCubeSource.h>
+#include <vtkCylinderSource.h>
+#include <vtkFloatArray.h>
+#include <vtkPointData.h>
 #include <vtkGlyph3D.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPoints.h>
@@ -16,10 +19,13 @@
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
 #include <vtkTextProperty.h>
-#include <vtkTubeFilter.h>
 #include <vtkUnsignedCharArray.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <cmath>
 #include <map>
 #include <set>
@@ -141,6 +147,140 @@ Ptr<vtkPolyData> boxEdges(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) 
   return poly;
 }
 
+// A capsule of radius r about the segment from the origin to (0, 0, length): a surface of
+// revolution (two hemispheres joined by a cylinder) with exact normals, built once per link
+// size and then only re-posed.
+Ptr<vtkPolyData> capsulePolyData(double length_mm, double radius_mm) {
+  constexpr int kSides = 28, kCapRings = 7;
+  constexpr double kPi = 3.14159265358979323846;
+  // The profile from the bottom pole to the top pole: (radius, z, normal's r, normal's z).
+  struct ProfilePoint {
+    double r, z, nr, nz;
+  };
+  std::vector<ProfilePoint> profile;
+  for (int i = 0; i <= kCapRings; ++i) {  // bottom hemisphere, pole to equator
+    const double phi = -0.5 * kPi + 0.5 * kPi * i / kCapRings;
+    profile.push_back({radius_mm * std::cos(phi), radius_mm * std::sin(phi), std::cos(phi), std::sin(phi)});
+  }
+  for (int i = 0; i <= kCapRings; ++i) {  // top hemisphere, equator to pole
+    const double phi = 0.5 * kPi * i / kCapRings;
+    profile.push_back({radius_mm * std::cos(phi), length_mm + radius_mm * std::sin(phi), std::cos(phi), std::sin(phi)});
+  }
+  auto points = Ptr<vtkPoints>::New();
+  auto normals = Ptr<vtkFloatArray>::New();
+  normals->SetNumberOfComponents(3);
+  for (const ProfilePoint& p : profile) {
+    for (int k = 0; k < kSides; ++k) {
+      const double t = 2.0 * kPi * k / kSides, c = std::cos(t), s = std::sin(t);
+      points->InsertNextPoint(p.r * c, p.r * s, p.z);
+      normals->InsertNextTuple3(p.nr * c, p.nr * s, p.nz);
+    }
+  }
+  auto strips = Ptr<vtkCellArray>::New();
+  for (std::size_t ring = 0; ring + 1 < profile.size(); ++ring) {
+    strips->InsertNextCell(2 * (kSides + 1));
+    for (int k = 0; k <= kSides; ++k) {
+      const vtkIdType column = k % kSides;
+      strips->InsertCellPoint(static_cast<vtkIdType>(ring + 1) * kSides + column);
+      strips->InsertCellPoint(static_cast<vtkIdType>(ring) * kSides + column);
+    }
+  }
+  auto poly = Ptr<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetStrips(strips);
+  poly->GetPointData()->SetNormals(normals);
+  return poly;
+}
+
+// A frame at a with z along b - a (a capsule's pose: it is round, so the roll is free).
+core::Pose segmentPose(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  core::Pose X = core::Pose::Identity();
+  const Eigen::Vector3d axis = b - a;
+  if (axis.norm() > 1e-9) X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+  X.translation() = a;
+  return X;
+}
+
+// A closed solid cylinder along z, centred on the origin (vtkCylinderSource runs along y).
+Ptr<vtkActor> cylinderActor(double radius_mm, double height_mm) {
+  auto cylinder = Ptr<vtkCylinderSource>::New();
+  cylinder->SetRadius(radius_mm);
+  cylinder->SetHeight(height_mm);
+  cylinder->SetResolution(32);
+  cylinder->CappingOn();
+  auto mapper = Ptr<vtkPolyDataMapper>::New();
+  mapper->SetInputConnection(cylinder->GetOutputPort());
+  mapper->ScalarVisibilityOff();
+  auto actor = Ptr<vtkActor>::New();
+  actor->SetMapper(mapper);
+  return actor;
+}
+
+// x -> x, y -> z, z -> -y: turns vtkCylinderSource's y axis into z.
+const core::Pose& yToZ() {
+  static const core::Pose X = [] {
+    core::Pose R = core::Pose::Identity();
+    R.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+    return R;
+  }();
+  return X;
+}
+
+// The edges of a frustum from z = near to z = far along +z, full angles h and v, centred on
+// (cx, cy), as opaque unlit lines: the camera's view and the tracker's measurement volume. Lines,
+// not translucent faces: any translucent prop costs every frame VTK's order-independent
+// translucency pass, which under a software renderer is most of a frame's time.
+Ptr<vtkActor> frustumActor(double near_mm, double far_mm, double h_rad, double v_rad, double cx, double cy,
+                           const QColor& colour) {
+  const double th = std::tan(0.5 * h_rad), tv = std::tan(0.5 * v_rad);
+  constexpr double kSigns[4][2] = {{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}};
+  auto points = Ptr<vtkPoints>::New();
+  for (double z : {near_mm, far_mm})
+    for (const auto& sign : kSigns) points->InsertNextPoint(cx + sign[0] * z * th, cy + sign[1] * z * tv, z);
+  auto lines = Ptr<vtkCellArray>::New();
+  const auto edge = [&](vtkIdType a, vtkIdType b) {
+    const vtkIdType cell[2] = {a, b};
+    lines->InsertNextCell(2, cell);
+  };
+  for (vtkIdType i = 0; i < 4; ++i) {
+    if (near_mm > 0.0) edge(i, (i + 1) % 4);  // the near end (a point when near is 0)
+    edge(4 + i, 4 + (i + 1) % 4);               // the far end
+    edge(i, 4 + i);                             // along the sides
+  }
+  auto poly = Ptr<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetLines(lines);
+  Ptr<vtkActor> actor = actorFor(poly);
+  actor->GetMapper()->ScalarVisibilityOff();
+  setColour(actor->GetProperty(), colour);
+  actor->GetProperty()->LightingOff();
+  actor->GetProperty()->SetLineWidth(1.5);
+  actor->PickableOff();
+  return actor;
+}
+
+// A solid box (for device housings): shaded faces of one colour.
+Ptr<vtkActor> solidBoxActor(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const QColor& colour) {
+  auto cube = Ptr<vtkCubeSource>::New();
+  cube->SetBounds(lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
+  auto mapper = Ptr<vtkPolyDataMapper>::New();
+  mapper->SetInputConnection(cube->GetOutputPort());
+  mapper->ScalarVisibilityOff();
+  auto actor = Ptr<vtkActor>::New();
+  actor->SetMapper(mapper);
+  setColour(actor->GetProperty(), colour);
+  actor->GetProperty()->SetSpecular(0.2);
+  actor->PickableOff();
+  return actor;
+}
+
+// "0.5 m", "1 m", "-1.5 m": grid labels in metres.
+std::string metres(double mm) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g m", std::round(mm) / 1000.0);
+  return text;
+}
+
 struct FrameActors {
   Ptr<vtkActor> axes;
   Ptr<vtkBillboardTextActor3D> label;
@@ -153,19 +293,45 @@ struct BodyActors {
   std::vector<Eigen::Vector3d> markers_mm;  // the geometry the markers actor was built from
 };
 
+std::set<ScenePart> allParts() {
+  return {ScenePart::Frames,  ScenePart::Robot,     ScenePart::Bodies, ScenePart::Workspace, ScenePart::Ghost,
+          ScenePart::PlannedPoses, ScenePart::KeepOut, ScenePart::Clearance, ScenePart::Floor, ScenePart::Devices};
+}
+
+// One solid link: its geometry is kept while its length and radius stay, and only re-posed.
+struct LinkActor {
+  Ptr<vtkActor> actor;
+  std::string name;
+  double length_mm = -1.0, radius_mm = -1.0;
+};
+
+// A joint housing about a joint axis (or the flange's disc), likewise re-posed only.
+struct JointActor {
+  Ptr<vtkActor> actor;
+  double radius_mm = -1.0, height_mm = -1.0;
+};
+
+// Props that ride on one frame (the camera on T, the tracker on K): re-posed as the frame moves.
+struct RiderActors {
+  explicit RiderActors(const char* frameName) : frame(frameName) {}
+  std::vector<Ptr<vtkProp3D>> props;
+  const std::string frame;
+};
+
 }  // namespace
 
 struct VtkSceneRenderer::Impl {
   Ptr<vtkRenderer> renderer = Ptr<vtkRenderer>::New();
   SceneStyle style = SceneStyle::studioDefaults();
-  std::set<ScenePart> dirty{ScenePart::Frames,       ScenePart::Robot,   ScenePart::Bodies,
-                            ScenePart::Workspace,    ScenePart::Ghost,   ScenePart::PlannedPoses,
-                            ScenePart::KeepOut,      ScenePart::Clearance};
+  std::set<ScenePart> dirty = allParts();
   bool styleDirty = true;
 
   std::map<std::string, FrameActors> frames;
   std::map<std::string, BodyActors> bodies;
-  Ptr<vtkActor> robotLinks, robotJoints;
+  std::vector<LinkActor> links;
+  std::vector<JointActor> jointHousings;
+  std::vector<Ptr<vtkProp>> floor;
+  RiderActors camera{"T"}, tracker{SceneModel::kTrackerFrame};
   Ptr<vtkActor> workspace;
   Ptr<vtkActor> ghostAxes, ghostMarker;
   std::vector<Ptr<vtkActor>> planned;
@@ -187,6 +353,10 @@ struct VtkSceneRenderer::Impl {
   void syncPlanned(const SceneModel& model);
   void syncKeepOut(const SceneModel& model);
   void syncClearance(const SceneModel& model);
+  void syncFloor(const SceneModel& model);
+  void syncDevices(const SceneModel& model);
+  void poseRider(RiderActors& rider, const SceneModel& model);
+  void tintLinks(const SceneModel& model);
   void applyPreset(CameraPreset preset, const SceneModel& model);
   void followStep(const SceneModel& model);
 };
@@ -205,8 +375,7 @@ void VtkSceneRenderer::markDirty(ScenePart part) { d->dirty.insert(part); }
 void VtkSceneRenderer::setStyle(const SceneStyle& style) {
   d->style = style;
   d->styleDirty = true;
-  d->dirty = {ScenePart::Frames, ScenePart::Robot, ScenePart::Bodies,       ScenePart::Workspace,
-              ScenePart::Ghost,  ScenePart::PlannedPoses, ScenePart::KeepOut, ScenePart::Clearance};
+  d->dirty = allParts();
 }
 
 void VtkSceneRenderer::requestCameraPreset(CameraPreset preset) { d->pendingPreset = preset; }
@@ -232,6 +401,14 @@ void VtkSceneRenderer::sync(const SceneModel& model) {
   if (dirty.count(ScenePart::KeepOut)) d->syncKeepOut(model);
   // The clearance label sits at the flange: it follows the frames.
   if (dirty.count(ScenePart::Clearance) || dirty.count(ScenePart::Frames)) d->syncClearance(model);
+  if (dirty.count(ScenePart::Clearance) || dirty.count(ScenePart::Robot)) d->tintLinks(model);
+  if (dirty.count(ScenePart::Floor) || dirty.count(ScenePart::Workspace)) d->syncFloor(model);
+  if (dirty.count(ScenePart::Devices)) {
+    d->syncDevices(model);
+  } else if (dirty.count(ScenePart::Frames)) {
+    d->poseRider(d->camera, model);
+    d->poseRider(d->tracker, model);
+  }
 
   // The first preset waits until there is something to frame.
   if (d->pendingPreset && !model.pointsInWorld(false).empty()) {
@@ -285,48 +462,215 @@ void VtkSceneRenderer::Impl::syncFrames(const SceneModel& model) {
   }
 }
 
+// The arm as shaded solids: a capsule per link (the collision model's, when the model has them;
+// else between consecutive joint origins) and a housing about each joint axis (z of each joint
+// frame), the flange as a disc. Geometry is built when a link's size changes; a new posture only
+// moves the actors, which is what keeps a robot streaming at 100 Hz cheap to draw.
 void VtkSceneRenderer::Impl::syncRobot(const SceneModel& model) {
-  remove(robotLinks);
-  remove(robotJoints);
-  robotLinks = robotJoints = nullptr;
   const auto& joints = model.robotJointFrames();
-  if (!style.robotVisible || joints.empty()) return;
-
-  // Coincident origins (common with DH frames) would make degenerate tube segments.
-  std::vector<Eigen::Vector3d> origins;
-  for (const auto& X_BJ : joints) {
-    if (origins.empty() || (origins.back() - X_BJ.translation()).norm() > 1e-6)
-      origins.push_back(X_BJ.translation());
+  std::vector<core::Capsule> capsules = model.robotLinks();
+  if (!style.robotVisible || joints.empty()) capsules.clear();
+  if (capsules.empty() && style.robotVisible) {
+    // Coincident origins (common with DH frames) would make degenerate links.
+    std::vector<Eigen::Vector3d> origins;
+    for (const auto& X_BJ : joints)
+      if (origins.empty() || (origins.back() - X_BJ.translation()).norm() > 1e-6) origins.push_back(X_BJ.translation());
+    for (std::size_t i = 0; i + 1 < origins.size(); ++i)
+      capsules.push_back({"link " + std::to_string(i + 1), origins[i], origins[i + 1], style.robotLinkRadius_mm});
   }
-  const Ptr<vtkMatrix4x4> X_WB = toVtk(model.X_WB());
-  if (origins.size() >= 2) {
+  const core::Pose X_WB = model.X_WB();
+
+  while (links.size() > capsules.size()) {
+    remove(links.back().actor);
+    links.pop_back();
+  }
+  links.resize(capsules.size());
+  for (std::size_t i = 0; i < capsules.size(); ++i) {
+    const core::Capsule& c = capsules[i];
+    LinkActor& link = links[i];
+    const double length = (c.b_mm - c.a_mm).norm();
+    if (!link.actor || std::abs(link.length_mm - length) > 1e-3 || link.radius_mm != c.radius_mm) {
+      remove(link.actor);
+      link.actor = actorFor(capsulePolyData(length, c.radius_mm));
+      link.actor->GetMapper()->ScalarVisibilityOff();
+      link.actor->GetProperty()->SetSpecular(0.35);
+      link.actor->GetProperty()->SetSpecularPower(30.0);
+      link.actor->GetProperty()->SetDiffuse(0.85);
+      link.actor->GetProperty()->SetAmbient(0.12);
+      link.length_mm = length;
+      link.radius_mm = c.radius_mm;
+      renderer->AddActor(link.actor);
+    }
+    link.name = c.name;
+    link.actor->SetUserMatrix(toVtk(X_WB * segmentPose(c.a_mm, c.b_mm)));
+  }
+
+  // Housings: as wide as the nearest link and a little more, centred on the joint's origin.
+  std::vector<std::pair<core::Pose, std::pair<double, double>>> housings;  // pose in B, (radius, height)
+  if (style.robotVisible && !capsules.empty()) {
+    for (std::size_t j = 1; j < joints.size(); ++j) {
+      const Eigen::Vector3d o = joints[j].translation();
+      double nearest = std::numeric_limits<double>::infinity(), radius = style.robotLinkRadius_mm;
+      for (const core::Capsule& c : capsules) {
+        const Eigen::Vector3d ab = c.b_mm - c.a_mm;
+        const double t = ab.squaredNorm() > 0.0 ? std::clamp((o - c.a_mm).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+        const double distance = (c.a_mm + t * ab - o).norm();
+        if (distance < nearest) {
+          nearest = distance;
+          radius = c.radius_mm;
+        }
+      }
+      const bool flange = j + 1 == joints.size();
+      const double r = flange ? radius * 0.9 : radius * 1.12;
+      const double h = flange ? 12.0 : radius * 2.3;
+      // The flange's disc sits just behind its face.
+      const core::Pose X_BHousing = flange ? joints[j] * Eigen::Translation3d(0.0, 0.0, -0.5 * h) : joints[j];
+      housings.push_back({X_BHousing, {r, h}});
+    }
+  }
+  while (jointHousings.size() > housings.size()) {
+    remove(jointHousings.back().actor);
+    jointHousings.pop_back();
+  }
+  jointHousings.resize(housings.size());
+  for (std::size_t j = 0; j < housings.size(); ++j) {
+    JointActor& housing = jointHousings[j];
+    const auto [r, h] = housings[j].second;
+    if (!housing.actor || housing.radius_mm != r || housing.height_mm != h) {
+      remove(housing.actor);
+      housing.actor = cylinderActor(r, h);
+      housing.actor->GetProperty()->SetSpecular(0.4);
+      housing.actor->GetProperty()->SetSpecularPower(40.0);
+      housing.radius_mm = r;
+      housing.height_mm = h;
+      renderer->AddActor(housing.actor);
+    }
+    setColour(housing.actor->GetProperty(), style.robotJointColor);
+    housing.actor->SetUserMatrix(toVtk(X_WB * housings[j].first * yToZ()));
+  }
+}
+
+// The links named in the smallest clearance ("forearm and keep-out ...") in the clearance colour
+// while it is shown, the others in the robot's.
+void VtkSceneRenderer::Impl::tintLinks(const SceneModel& model) {
+  const auto& clearance = model.clearance();
+  for (LinkActor& link : links) {
+    bool named = false;
+    if (clearance && !link.name.empty()) {
+      const std::string& between = clearance->between;
+      named = between.rfind(link.name + " and ", 0) == 0 ||
+              (between.size() > link.name.size() + 5 &&
+               between.compare(between.size() - link.name.size() - 5, std::string::npos, " and " + link.name) == 0);
+    }
+    setColour(link.actor->GetProperty(), named ? style.clearanceColor : style.robotColor);
+  }
+}
+
+// The floor: a plane under a grid every 100 mm (brighter every 500 mm, with labels in metres),
+// z = floor in B, wide enough for the workspace box and at least 1 m around the base.
+void VtkSceneRenderer::Impl::syncFloor(const SceneModel& model) {
+  for (const auto& prop : floor) remove(prop);
+  floor.clear();
+  const auto& floorZ = model.floor();
+  if (!style.floorVisible || !floorZ) return;
+  constexpr double kMinor = 100.0, kMajor = 500.0;
+  Eigen::Vector2d lo(-1000.0, -1000.0), hi(1000.0, 1000.0);
+  if (const auto& box = model.workspaceBox()) {
+    lo = lo.cwiseMin(box->min_B_mm.head<2>());
+    hi = hi.cwiseMax(box->max_B_mm.head<2>());
+  }
+  for (int axis = 0; axis < 2; ++axis) {
+    lo[axis] = std::floor(lo[axis] / kMajor) * kMajor;
+    hi[axis] = std::ceil(hi[axis] / kMajor) * kMajor;
+  }
+  const double z = *floorZ;
+  const Ptr<vtkMatrix4x4> placement = toVtk(model.X_WB());
+
+  // The plane, a hair below the lines so they never fight over depth; seen from above only.
+  auto plane = solidBoxActor(Eigen::Vector3d(lo.x(), lo.y(), z - 2.0), Eigen::Vector3d(hi.x(), hi.y(), z - 1.0),
+                             style.background.lighter(118));
+  plane->GetProperty()->SetSpecular(0.0);
+  plane->GetProperty()->LightingOff();
+  plane->SetUserMatrix(placement);
+  renderer->AddActor(plane);
+  floor.push_back(plane);
+
+  for (const bool major : {false, true}) {
     auto points = Ptr<vtkPoints>::New();
-    for (const auto& p : origins) points->InsertNextPoint(p.x(), p.y(), p.z());
-    auto line = Ptr<vtkCellArray>::New();
-    line->InsertNextCell(static_cast<int>(origins.size()));
-    for (vtkIdType i = 0; i < static_cast<vtkIdType>(origins.size()); ++i) line->InsertCellPoint(i);
+    auto lines = Ptr<vtkCellArray>::New();
+    const auto line = [&](double x0, double y0, double x1, double y1) {
+      const vtkIdType a = points->InsertNextPoint(x0, y0, z), b = points->InsertNextPoint(x1, y1, z);
+      const vtkIdType cell[2] = {a, b};
+      lines->InsertNextCell(2, cell);
+    };
+    const auto isMajor = [&](double v) { return std::abs(std::remainder(v, kMajor)) < 1e-6; };
+    for (double x = lo.x(); x <= hi.x() + 1e-6; x += kMinor)
+      if (isMajor(x) == major) line(x, lo.y(), x, hi.y());
+    for (double y = lo.y(); y <= hi.y() + 1e-6; y += kMinor)
+      if (isMajor(y) == major) line(lo.x(), y, hi.x(), y);
     auto poly = Ptr<vtkPolyData>::New();
     poly->SetPoints(points);
-    poly->SetLines(line);
-    auto tubes = Ptr<vtkTubeFilter>::New();
-    tubes->SetInputData(poly);
-    tubes->SetRadius(style.robotLinkRadius_mm);
-    tubes->SetNumberOfSides(20);
-    tubes->CappingOn();
-    auto mapper = Ptr<vtkPolyDataMapper>::New();
-    mapper->SetInputConnection(tubes->GetOutputPort());
-    mapper->ScalarVisibilityOff();
-    robotLinks = Ptr<vtkActor>::New();
-    robotLinks->SetMapper(mapper);
-    setColour(robotLinks->GetProperty(), style.robotColor);
-    robotLinks->GetProperty()->SetSpecular(0.3);
-    robotLinks->SetUserMatrix(X_WB);
-    renderer->AddActor(robotLinks);
+    poly->SetLines(lines);
+    Ptr<vtkActor> grid = actorFor(poly);
+    grid->GetMapper()->ScalarVisibilityOff();
+    setColour(grid->GetProperty(), major ? style.floorMajorColor : style.floorMinorColor);
+    grid->GetProperty()->LightingOff();
+    grid->GetProperty()->SetLineWidth(major ? 1.6 : 1.0);
+    grid->PickableOff();
+    grid->SetUserMatrix(placement);
+    renderer->AddActor(grid);
+    floor.push_back(grid);
   }
-  robotJoints = spheresActor(origins, style.robotLinkRadius_mm * 1.35);
-  setColour(robotJoints->GetProperty(), style.robotColor.darker(130));
-  robotJoints->SetUserMatrix(X_WB);
-  renderer->AddActor(robotJoints);
+  // Labels along two edges of the grid: x along the y = lo edge, y along the x = lo edge.
+  const core::Pose X_WB = model.X_WB();
+  const auto label = [&](const Eigen::Vector3d& at_B, const std::string& text) {
+    Ptr<vtkBillboardTextActor3D> l = labelActor();
+    l->SetInput(text.c_str());
+    l->GetTextProperty()->SetFontSize(13);
+    l->GetTextProperty()->BoldOff();
+    l->GetTextProperty()->SetShadow(0);
+    l->GetTextProperty()->SetColor(style.floorLabelColor.redF(), style.floorLabelColor.greenF(), style.floorLabelColor.blueF());
+    const Eigen::Vector3d at = X_WB * at_B;
+    l->SetPosition(at.x(), at.y(), at.z());
+    renderer->AddActor(l);
+    floor.push_back(l);
+  };
+  for (double x = lo.x(); x <= hi.x() + 1e-6; x += kMajor) label({x, lo.y(), z}, "x " + metres(x));
+  for (double y = lo.y() + kMajor; y <= hi.y() + 1e-6; y += kMajor) label({lo.x(), y, z}, "y " + metres(y));
+}
+
+// The camera at T: its body (the camera volume) and its frustum along T's +z; the tracker at K:
+// its housing (a bar) and its measurement volume.
+void VtkSceneRenderer::Impl::syncDevices(const SceneModel& model) {
+  for (RiderActors* rider : {&camera, &tracker}) {
+    for (const auto& prop : rider->props) remove(prop);
+    rider->props.clear();
+  }
+  if (!style.camerasVisible) return;
+  if (const auto& c = model.cameraBody()) {
+    camera.props.push_back(solidBoxActor(c->body_min_T_mm, c->body_max_T_mm, style.cameraBodyColor));
+    camera.props.push_back(
+        frustumActor(0.0, c->frustumDepth_mm, c->horizontalFov_rad, c->verticalFov_rad, 0.0, 0.0, style.frustumColor));
+  }
+  if (const auto& t = model.trackerBody()) {
+    tracker.props.push_back(solidBoxActor(t->housing_min_K_mm, t->housing_max_K_mm, style.trackerBodyColor));
+    const double cx = 0.5 * (t->housing_min_K_mm.x() + t->housing_max_K_mm.x());
+    tracker.props.push_back(frustumActor(t->near_mm, t->far_mm, t->horizontalAngle_rad, t->verticalAngle_rad, cx, 0.0,
+                                         style.trackerVolumeColor));
+  }
+  for (RiderActors* rider : {&camera, &tracker})
+    for (const auto& prop : rider->props) renderer->AddViewProp(prop);
+  poseRider(camera, model);
+  poseRider(tracker, model);
+}
+
+void VtkSceneRenderer::Impl::poseRider(RiderActors& rider, const SceneModel& model) {
+  const std::optional<core::Pose> X_WFrame = model.frame(rider.frame);
+  const Ptr<vtkMatrix4x4> placement = X_WFrame ? toVtk(*X_WFrame) : nullptr;
+  for (const auto& prop : rider.props) {
+    prop->SetVisibility(X_WFrame.has_value());
+    if (placement) prop->SetUserMatrix(placement);
+  }
 }
 
 void VtkSceneRenderer::Impl::syncBodies(const SceneModel& model) {
@@ -512,7 +856,7 @@ void VtkSceneRenderer::Impl::applyPreset(CameraPreset preset, const SceneModel& 
   std::vector<Eigen::Vector3d> points = model.pointsInWorld(false);
   for (const auto& [name, X_WFrame] : model.frames()) {
     const FrameStyle fs = style.frameStyle(name);
-    if (!fs.visible) continue;
+    if (!fs.visible || name == SceneModel::kTrackerFrame) continue;  // the tracker is context
     for (int axis = 0; axis < 3; ++axis)
       points.push_back(X_WFrame * (Eigen::Vector3d::Unit(axis) * fs.axisLength_mm));
   }

@@ -1,7 +1,8 @@
 #pragma once
 // What the 3D scene shows, as core data only: frames posed in the tracker reference W, the
 // robot's joint frames, tracked bodies with their markers, the workspace box, the keep-out boxes
-// of the configuration, the arm's smallest clearance and the ghost of a commanded flange pose. How it looks (colours, labels, visibility) is SceneStyle's business, and
+// of the configuration, the arm's smallest clearance, the ghost of a commanded flange pose, the
+// floor, the camera with its frustum and the tracker with its measurement volume. How it looks (colours, labels, visibility) is SceneStyle's business, and
 // drawing it is SceneView's: the model knows nothing of VTK or of widgets.
 //
 // Usage: fill it from devices or files with the setters (millimetres, X_AB naming), give it to a
@@ -27,12 +28,38 @@
 
 namespace pamc::ui {
 
-enum class ScenePart { Frames, Robot, Bodies, Workspace, Ghost, PlannedPoses, KeepOut, Clearance };
+enum class ScenePart { Frames, Robot, Bodies, Workspace, Ghost, PlannedPoses, KeepOut, Clearance, Floor, Devices };
 
 struct TrackedBody {
   core::Pose X_WBody = core::Pose::Identity();
   std::vector<Eigen::Vector3d> markers_mm;  // marker centres in the body's own frame
   bool visible = true;                      // false: known to the tracker, not seen just now
+};
+
+// The camera drawn at frame "T" (frames-and-formats.md: +z the optical axis, +x right, +y down):
+// its body, a box in T (the collision model's camera volume, safety.camera_volume_mm, so what is
+// drawn is what the arm keeps clear), and its view frustum from T's origin along +z.
+struct CameraBody {
+  Eigen::Vector3d body_min_T_mm{-60.0, -60.0, -40.0};
+  Eigen::Vector3d body_max_T_mm{60.0, 60.0, 160.0};
+  double horizontalFov_rad = 1.0;  // full angles
+  double verticalFov_rad = 0.8;
+  double frustumDepth_mm = 250.0;  // how far the frustum is drawn
+
+  // The body as the collision model's camera volume (safety.camera_volume_mm, in T).
+  static CameraBody fromCameraVolume(const core::LocalBox& volume_T);
+};
+
+// The tracker drawn at frame "K" (the tracker camera frame, frames-and-formats.md): its housing,
+// a box in K, and its measurement volume, a truncated pyramid along K's +z from near to far
+// with the given full opening angles.
+struct TrackerBody {
+  Eigen::Vector3d housing_min_K_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d housing_max_K_mm = Eigen::Vector3d::Zero();
+  double near_mm = 0.0, far_mm = 0.0;
+  double horizontalAngle_rad = 0.0, verticalAngle_rad = 0.0;
+
+  static TrackerBody fusionTrack500();
 };
 
 // An axis-aligned box in the robot base B.
@@ -47,6 +74,8 @@ class SceneModel : public QObject {
  public:
   // The frame that places the robot, the workspace and the ghost in W.
   static constexpr const char* kBaseFrame = "B";
+  // The frame of the tracker camera, where the tracker body is drawn.
+  static constexpr const char* kTrackerFrame = "K";
 
   explicit SceneModel(QObject* parent = nullptr);
 
@@ -62,6 +91,12 @@ class SceneModel : public QObject {
   void setRobotJointFrames(std::vector<core::Pose> X_BJ);
   void clearRobot();
   const std::vector<core::Pose>& robotJointFrames() const { return robotJointFrames_; }
+  // The arm's links as solid capsules in B (core::CollisionModel::linkCapsules, so the drawn arm
+  // is the collision model's). Empty: the view draws links of its style's radius between the
+  // joint origins. Throws on a non-finite end or a radius that is not positive. clearRobot()
+  // clears them too.
+  void setRobotLinks(std::vector<core::Capsule> links_B);
+  const std::vector<core::Capsule>& robotLinks() const { return robotLinks_; }
 
   void setTrackedBody(const std::string& name, TrackedBody body);
   void setTrackedBodyVisible(const std::string& name, bool visible);  // no-op for unknown names
@@ -78,6 +113,18 @@ class SceneModel : public QObject {
   const std::vector<core::KeepOutBox>& keepOutBoxes() const { return keepOut_; }
   // Where a keep-out box's corners are in W (a box in B through frame "B").
   std::vector<Eigen::Vector3d> keepOutCornersInWorld(const core::KeepOutBox& box) const;
+
+  // The floor, the plane z = floor_z_B_mm in B (safety.floor_z_mm), drawn as a metric grid;
+  // nullopt hides it. Throws on a non-finite height.
+  void setFloor(std::optional<double> floor_z_B_mm);
+  const std::optional<double>& floor() const { return floor_; }
+
+  // The camera at frame "T" and the tracker at frame "K" (each drawn only while its frame is
+  // known); nullopt hides them. Throw on a non-finite or empty geometry.
+  void setCameraBody(std::optional<CameraBody> camera);
+  const std::optional<CameraBody>& cameraBody() const { return camera_; }
+  void setTrackerBody(std::optional<TrackerBody> tracker);
+  const std::optional<TrackerBody>& trackerBody() const { return tracker_; }
 
   // The arm's smallest clearance while it moves (shown as a label at the flange F); nullopt
   // hides it.
@@ -97,8 +144,10 @@ class SceneModel : public QObject {
   // frame("B"), or identity while the robot base is not placed.
   core::Pose X_WB() const;
 
-  // Everything the scene contains, in W: frame origins, joints, markers, the workspace and
-  // keep-out box corners (unless excluded), the ghost. Empty when the model is empty. Used to frame the camera.
+  // Everything the scene contains, in W: frame origins, joints, link ends, the camera body,
+  // markers, the ghost and, unless excluded as context, the workspace and keep-out box corners
+  // and the tracker (frame K and its housing, usually metres off). Empty when the model is
+  // empty. Used to frame the camera.
   std::vector<Eigen::Vector3d> pointsInWorld(bool includeWorkspace = true) const;
 
  signals:
@@ -107,6 +156,10 @@ class SceneModel : public QObject {
  private:
   std::map<std::string, core::Pose> frames_;
   std::vector<core::Pose> robotJointFrames_;
+  std::vector<core::Capsule> robotLinks_;
+  std::optional<double> floor_;
+  std::optional<CameraBody> camera_;
+  std::optional<TrackerBody> tracker_;
   std::map<std::string, TrackedBody> bodies_;
   std::optional<WorkspaceBox> workspace_;
   std::vector<core::KeepOutBox> keepOut_;

@@ -4,8 +4,8 @@
 // always-visible emergency stop in a toolbar, the live 3D scene and the persisted settings.
 //
 // Why it exists: MainWindow stays a thin shell and each panel does one job; this is the one
-// place that wires them to each other and to the scene. The live scene is fed from the
-// session's coalesced updated() signal (about 30 Hz): tracked bodies relative to the reference W,
+// place that wires them to each other and to the scene. The live scene is fed by a
+// SceneModelUpdater on its own steady cadence (40 Hz while data arrives): tracked bodies relative to the reference W,
 // the robot drawn by forward kinematics from its joint state and placed by the active
 // calibration X_WB (at W while there is none, which the status bar says), the ghost of the
 // commanded flange during teleoperation.
@@ -51,6 +51,7 @@ class CalibrationPanel;
 class CalibrationStore;
 class DevicePanel;
 class DeviceSession;
+class SceneModelUpdater;
 class DeviationChart;
 class MainWindow;
 class MultiPosePanel;
@@ -141,13 +142,7 @@ class Studio : public QObject {
   DeviceSeen trackerSeen_, robotSeen_;
   QString loadingCalibration_;  // the file being loaded, while it is applied
   std::unique_ptr<core::CollisionModel> collision_;  // for the clearance shown while moving
-  bool liveBodies_ = false;  // the demo scene's bodies were replaced by the tracker's
-  bool liveRobot_ = false;
-  bool framedLive_ = false;
-  // The robot as last drawn (joints, base, flange), for the display deadband.
-  core::JointVector drawnJoints_;
-  core::Pose drawnX_WB_ = core::Pose::Identity();
-  core::Pose drawnX_BF_ = core::Pose::Identity();
+  SceneModelUpdater* sceneFeed_ = nullptr;  // device state into the scene (SceneModelUpdater.h)
 };
 
 }  // namespace pamc::ui

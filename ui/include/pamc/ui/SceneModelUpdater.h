@@ -1,0 +1,97 @@
+#pragma once
+// The one place that turns device state into scene updates: the newest tracker frame (bodies
+// relative to the reference W, and where the tracker K itself stands in W), the newest robot
+// state (joint frames by forward kinematics, the link capsules of the collision model, the
+// flange F, the camera T and the CRBM Tc; the smallest clearance while the arm moves) and the
+// commanded joints of teleoperation (the ghost). The configuration's parts (workspace, keep-out
+// boxes, floor, camera body, tracker body) are set with setConfig().
+//
+// Why it exists: the studio fed the scene from a handler that looked the robot model up by name
+// (building a SerialChain) on every update and rebuilt the arm's drawing for every state. Here
+// the chain is built once per configuration, postures within a display deadband are not
+// redrawn, and the scene is fed on its own steady cadence (kFeedIntervalMs, a precise timer that
+// pulls the session's newest data, and does nothing when nothing new arrived), so the view's
+// render rate no longer depends on the session's 33 ms poll and its jitter.
+//
+// Usage (Studio): SceneModelUpdater feed(session, model, parent); feed.setConfig(config);
+// feed.setCollisionModel(collision); connect liveSceneReady to a camera preset. GUI thread only.
+
+#include "pamc/core/StudioConfig.h"
+#include "pamc/core/kinematics/SerialChain.h"
+#include "pamc/core/safety/CollisionModel.h"
+
+#include <QObject>
+#include <QTimer>
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+
+namespace pamc::ui {
+
+class DeviceSession;
+class SceneModel;
+
+class SceneModelUpdater : public QObject {
+  Q_OBJECT
+
+ public:
+  static constexpr int kFeedIntervalMs = 25;  // at most 40 scene updates (and renders) a second
+
+  SceneModelUpdater(DeviceSession* session, SceneModel* model, QObject* parent = nullptr);
+
+  // Caches the robot model (robotModelByName once, not per update) and sets the configuration's
+  // parts of the scene. Redraws the robot at its next state.
+  void setConfig(const core::StudioConfig& config);
+  const std::optional<core::SerialChain>& chain() const { return chain_; }
+  // The collision model the drawn links and the clearance come from (not owned; nullptr: links
+  // between the joint origins, no clearance). Redraws the robot at its next state.
+  void setCollisionModel(const core::CollisionModel* collision);
+  // Whether the arm is being driven by the operator (teleoperation engaged or aligning): the
+  // clearance is shown while it is, or while the robot reports a planned move.
+  void setTeleopDriving(std::function<bool()> driving) { teleopDriving_ = std::move(driving); }
+  // The commanded joints of teleoperation, drawn as the ghost flange; nullopt (or joints that do
+  // not fit the model) hides it.
+  void setCommandedJoints(const std::optional<core::JointVector>& q);
+
+  // Feeds the newest device data into the model now (the feed timer does it when data is new).
+  void update();
+  // After devices came or went: a robot that is gone is no longer drawn, the bodies of a tracker
+  // that is gone are shown as not seen.
+  void devicesChanged();
+  // Asks for liveSceneReady() again (the robot moved to a new calibrated place).
+  void reframe() { framedLive_ = false; }
+
+  bool liveBodies() const { return liveBodies_; }
+  bool liveRobot() const { return liveRobot_; }
+
+ signals:
+  // Both devices have delivered for the first time (since the last reframe()): the example's
+  // camera framing no longer fits.
+  void liveSceneReady();
+
+ private:
+  void tick();
+  void updateTracker(std::optional<core::Pose>& X_WTc);
+  void updateRobot(std::optional<core::Pose>& X_WTc);
+
+  DeviceSession* session_;
+  SceneModel* model_;
+  QTimer timer_;
+  core::StudioConfig config_;
+  std::optional<core::SerialChain> chain_;
+  const core::CollisionModel* collision_ = nullptr;
+  std::function<bool()> teleopDriving_;
+
+  std::uint64_t fedSequence_ = 0;   // the tracker frame last fed
+  double fedStateTime_ = -1.0;      // the robot state last fed
+  bool liveBodies_ = false;         // the example's bodies were replaced by the tracker's
+  bool liveRobot_ = false;
+  bool framedLive_ = false;
+  // The robot as last drawn (joints, base, flange), for the display deadband.
+  core::JointVector drawnJoints_;
+  core::Pose drawnX_WB_ = core::Pose::Identity();
+  core::Pose drawnX_BF_ = core::Pose::Identity();
+};
+
+}  // namespace pamc::ui
