@@ -56,6 +56,7 @@ TEST(LiveSceneRender, RendersTheSimulatedStudioContinuouslyWithoutStallingTheEve
     last = now;
   });
   const int rendersBefore = view->renderCount();
+  view->resetRenderTimes();
   const auto framesBefore = studio->session()->lastSequence();
   heartbeat.start();
   QTest::qWait(3000);
@@ -63,9 +64,12 @@ TEST(LiveSceneRender, RendersTheSimulatedStudioContinuouslyWithoutStallingTheEve
   const double seconds = static_cast<double>(clock.elapsed()) / 1000.0;
   const double fps = (view->renderCount() - rendersBefore) / seconds;
   const double trackerHz = static_cast<double>(studio->session()->lastSequence() - framesBefore) / seconds;
+  const SceneView::RenderTimes times = view->renderTimes();
   std::printf("live studio under Xvfb + llvmpipe: %.1f renders/s while the tracker delivered %.0f frames/s; "
-              "worst event-loop stall %lld ms, %d gaps over 50 ms\n",
-              fps, trackerHz, static_cast<long long>(worst), over50);
+              "worst event-loop stall %lld ms, %d gaps over 50 ms; render (sync + VTK + blit, %dx%d px) "
+              "mean %.1f ms, max %.1f ms\n",
+              fps, trackerHz, static_cast<long long>(worst), over50, view->width(), view->height(),
+              times.count ? times.total_ms / times.count : 0.0, times.max_ms);
   EXPECT_GT(trackerHz, 200.0);
   EXPECT_GT(fps, 2.0) << "the live scene stopped rendering";
   EXPECT_LE(fps, 70.0) << "renders are not coalesced";

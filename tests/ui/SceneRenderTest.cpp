@@ -232,14 +232,12 @@ TEST_F(SceneRender, FloorGridUnderTheBase) {
   view_->setCameraPreset(CameraPreset::Top);
   render();
   const SceneStyle& style = view_->sceneStyle();
-  // A line every 100 mm (Top: x of W runs down the screen), the plane between them lighter than
-  // the background.
-  EXPECT_TRUE(colourNear(image_, at(100, 150, -20), style.floorMinorColor, 1, 14)) << "no grid line at x = 100 mm";
-  EXPECT_TRUE(colourNear(image_, at(150, 150, -20), style.background.lighter(118), 1, 6)) << "no floor plane";
-  EXPECT_FALSE(colourNear(image_, at(150, 150, -20), background_, 0, 2));
+  // A line every 100 mm (Top: x of W runs down the screen), nothing between them.
+  EXPECT_TRUE(colourNear(image_, at(100, 150, -20), style.floorMinorColor, 2, 12)) << "no grid line at x = 100 mm";
+  EXPECT_TRUE(colourNear(image_, at(150, 150, -20), background_, 1, 2)) << "something between the grid lines";
   model_.setFloor(std::nullopt);
   render();
-  EXPECT_TRUE(colourNear(image_, at(150, 150, -20), background_, 0, 2)) << "the floor stayed";
+  EXPECT_FALSE(colourNear(image_, at(100, 150, -20), style.floorMinorColor, 2, 12)) << "the floor stayed";
 }
 
 TEST_F(SceneRender, CameraFrustumRunsAlongTsPlusZAndTheTrackerShowsItsVolume) {

@@ -5,9 +5,12 @@
 #include "VtkSceneRenderer.h"
 #include "pamc/ui/SceneModel.h"
 
+#include <QElapsedTimer>
 #include <QGuiApplication>
 #include <QPointer>
 #include <QStackedLayout>
+
+#include <algorithm>
 
 namespace pamc::ui {
 
@@ -21,6 +24,8 @@ struct SceneView::Impl {
   SceneFallbackWidget* fallback = nullptr;
   QString fallbackReason;
   std::optional<std::string> followed;
+  QElapsedTimer renderClock;
+  RenderTimes times;
 
   const SceneModel& currentModel() const { return model ? *model : emptyModel; }
 };
@@ -50,9 +55,20 @@ SceneView::SceneView(SceneModel* model, QWidget* parent) : QWidget(parent), d(st
     d->bridge = new VtkBridgeWidget(this);
     d->bridge->setObjectName(QStringLiteral("SceneView3D"));
     d->bridge->addRenderer(d->scene->renderer());
-    connect(d->bridge, &VtkBridgeWidget::aboutToRender, this,
-            [this] { d->scene->sync(d->currentModel()); });
-    connect(d->bridge, &VtkBridgeWidget::rendered, this, &SceneView::rendered);
+    connect(d->bridge, &VtkBridgeWidget::aboutToRender, this, [this] {
+      d->renderClock.start();
+      d->scene->sync(d->currentModel());
+    });
+    connect(d->bridge, &VtkBridgeWidget::rendered, this, [this] {
+      if (d->renderClock.isValid()) {
+        const double ms = static_cast<double>(d->renderClock.nsecsElapsed()) / 1e6;
+        d->renderClock.invalidate();
+        ++d->times.count;
+        d->times.total_ms += ms;
+        d->times.max_ms = std::max(d->times.max_ms, ms);
+      }
+      emit rendered();
+    });
     connect(d->bridge, &VtkBridgeWidget::initializationFailed, this, &SceneView::activateFallback);
     d->stack->addWidget(d->bridge);
   } else {
@@ -129,6 +145,10 @@ void SceneView::requestRender() {
 }
 
 int SceneView::renderCount() const { return d->bridge ? d->bridge->renderCount() : 0; }
+
+SceneView::RenderTimes SceneView::renderTimes() const { return d->times; }
+
+void SceneView::resetRenderTimes() { d->times = {}; }
 
 std::optional<QPointF> SceneView::projectToWidget(const Eigen::Vector3d& p_W) const {
   if (!d->bridge || !d->bridge->isVtkInitialized() || d->bridge->renderCount() == 0) return std::nullopt;

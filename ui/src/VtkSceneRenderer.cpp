@@ -47,7 +47,13 @@ Ptr<vtkMatrix4x4> toVtk(const core::Pose& X) {
   return m;
 }
 
+// Only when it changes: a property modified makes VTK regenerate the actor's shaders at the
+// next render, which at 30 renders a second is not free.
 void setColour(vtkProperty* property, const QColor& colour) {
+  const double* now = property->GetDiffuseColor();
+  if (now[0] == colour.redF() && now[1] == colour.greenF() && now[2] == colour.blueF() &&
+      property->GetAmbientColor()[0] == colour.redF())
+    return;
   property->SetColor(colour.redF(), colour.greenF(), colour.blueF());
 }
 
@@ -89,6 +95,15 @@ Ptr<vtkActor> axesActor(double length_mm) {
   actor->GetProperty()->SetLineWidth(kAxisLineWidth);
   actor->PickableOff();
   return actor;
+}
+
+// Moves a label only when it moves by more than a fraction of a millimetre: any change to the
+// actor makes VTK render its text into a new texture at the next frame, and tracker noise would
+// otherwise cost that for every label of a tracked frame, every frame.
+void placeLabel(vtkBillboardTextActor3D* label, const Eigen::Vector3d& at) {
+  const double* now = label->GetPosition();
+  if ((Eigen::Vector3d(now[0], now[1], now[2]) - at).norm() < 0.5) return;
+  label->SetPosition(at.x(), at.y(), at.z());
 }
 
 Ptr<vtkBillboardTextActor3D> labelActor() {
@@ -254,7 +269,6 @@ Ptr<vtkActor> frustumActor(double near_mm, double far_mm, double h_rad, double v
   actor->GetMapper()->ScalarVisibilityOff();
   setColour(actor->GetProperty(), colour);
   actor->GetProperty()->LightingOff();
-  actor->GetProperty()->SetLineWidth(1.5);
   actor->PickableOff();
   return actor;
 }
@@ -457,7 +471,7 @@ void VtkSceneRenderer::Impl::syncFrames(const SceneModel& model) {
       // Between the axes, clear of the origin (where joints and markers sit), short of the tips.
       const Eigen::Vector3d at =
           X_WFrame * (Eigen::Vector3d(0.3, 0.3, 0.3) * std::max(fs.axisLength_mm, 60.0));
-      actors.label->SetPosition(at.x(), at.y(), at.z());
+      placeLabel(actors.label, at);
     }
   }
 }
@@ -566,8 +580,10 @@ void VtkSceneRenderer::Impl::tintLinks(const SceneModel& model) {
   }
 }
 
-// The floor: a plane under a grid every 100 mm (brighter every 500 mm, with labels in metres),
-// z = floor in B, wide enough for the workspace box and at least 1 m around the base.
+// The floor: a grid every 100 mm (brighter every 500 mm, with labels in metres), z = floor in B,
+// wide enough for the workspace box and at least 1 m around the base. Lines only, one pixel
+// wide: a filled plane or wide lines (a geometry shader) cost a software renderer much of a
+// frame.
 void VtkSceneRenderer::Impl::syncFloor(const SceneModel& model) {
   for (const auto& prop : floor) remove(prop);
   floor.clear();
@@ -585,15 +601,6 @@ void VtkSceneRenderer::Impl::syncFloor(const SceneModel& model) {
   }
   const double z = *floorZ;
   const Ptr<vtkMatrix4x4> placement = toVtk(model.X_WB());
-
-  // The plane, a hair below the lines so they never fight over depth; seen from above only.
-  auto plane = solidBoxActor(Eigen::Vector3d(lo.x(), lo.y(), z - 2.0), Eigen::Vector3d(hi.x(), hi.y(), z - 1.0),
-                             style.background.lighter(118));
-  plane->GetProperty()->SetSpecular(0.0);
-  plane->GetProperty()->LightingOff();
-  plane->SetUserMatrix(placement);
-  renderer->AddActor(plane);
-  floor.push_back(plane);
 
   for (const bool major : {false, true}) {
     auto points = Ptr<vtkPoints>::New();
@@ -615,7 +622,6 @@ void VtkSceneRenderer::Impl::syncFloor(const SceneModel& model) {
     grid->GetMapper()->ScalarVisibilityOff();
     setColour(grid->GetProperty(), major ? style.floorMajorColor : style.floorMinorColor);
     grid->GetProperty()->LightingOff();
-    grid->GetProperty()->SetLineWidth(major ? 1.6 : 1.0);
     grid->PickableOff();
     grid->SetUserMatrix(placement);
     renderer->AddActor(grid);
@@ -828,7 +834,7 @@ void VtkSceneRenderer::Impl::syncClearance(const SceneModel& model) {
   clearanceLabel->SetInput(text.c_str());
   // Below the flange's label, clear of the axes.
   const Eigen::Vector3d at = *X_WF * Eigen::Vector3d(40.0, -40.0, -40.0);
-  clearanceLabel->SetPosition(at.x(), at.y(), at.z());
+  placeLabel(clearanceLabel, at);
 }
 
 void VtkSceneRenderer::Impl::applyPreset(CameraPreset preset, const SceneModel& model) {

@@ -53,6 +53,14 @@ class SceneView : public QWidget {
   void requestRender();
   // 3D renders performed so far (0 in the fallback).
   int renderCount() const;
+  // How long the renders since the last reset took on the GUI thread (scene sync, VTK's render
+  // and the blit into the widget; not Qt's composition of the window afterwards).
+  struct RenderTimes {
+    int count = 0;
+    double total_ms = 0.0, max_ms = 0.0;
+  };
+  RenderTimes renderTimes() const;
+  void resetRenderTimes();
 
   // Where a point of W appears in this widget (logical pixels, origin top-left) with the camera
   // of the last render; nullopt in the fallback, before the first render, or behind the camera.
