@@ -55,6 +55,7 @@ SceneView::SceneView(SceneModel* model, QWidget* parent) : QWidget(parent), d(st
     d->bridge = new VtkBridgeWidget(this);
     d->bridge->setObjectName(QStringLiteral("SceneView3D"));
     d->bridge->addRenderer(d->scene->renderer());
+    d->scene->prepareRenderWindow();
     connect(d->bridge, &VtkBridgeWidget::aboutToRender, this, [this] {
       d->renderClock.start();
       d->scene->sync(d->currentModel());

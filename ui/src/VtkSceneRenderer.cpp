@@ -15,6 +15,7 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
@@ -383,6 +384,10 @@ VtkSceneRenderer::VtkSceneRenderer() : d(std::make_unique<Impl>()) {
 VtkSceneRenderer::~VtkSceneRenderer() = default;
 
 vtkRenderer* VtkSceneRenderer::renderer() const { return d->renderer; }
+
+void VtkSceneRenderer::prepareRenderWindow() {
+  if (vtkRenderWindow* window = d->renderer->GetRenderWindow()) window->SetMultiSamples(0);
+}
 
 void VtkSceneRenderer::markDirty(ScenePart part) { d->dirty.insert(part); }
 

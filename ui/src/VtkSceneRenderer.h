@@ -26,6 +26,10 @@ class VtkSceneRenderer {
   VtkSceneRenderer& operator=(const VtkSceneRenderer&) = delete;
 
   vtkRenderer* renderer() const;
+  // Once the renderer is in its render window (before the first render): renders without
+  // multisampling. VTK 9.1 otherwise draws into an 8-sample framebuffer, which a software
+  // renderer pays for on every pixel of every frame.
+  void prepareRenderWindow();
 
   void markDirty(ScenePart part);
   void setStyle(const SceneStyle& style);  // marks everything dirty
