@@ -9,6 +9,8 @@ add_executable(pamc-cli
   cli/FakeTrackerCommand.cpp
   cli/FakeRobotCommand.cpp
   cli/TeleopCommand.cpp
+  cli/TrackCameraCommand.cpp
+  cli/StopSignals.cpp
   cli/ExperimentCommand.cpp
   cli/ReportCommand.cpp
 )

@@ -1,5 +1,6 @@
 #include "CliArgs.h"
 #include "Commands.h"
+#include "StopSignals.h"
 
 #include "pamc/core/Errors.h"
 #include "pamc/core/Formats.h"
@@ -10,7 +11,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -21,36 +21,6 @@
 namespace pamc::cli {
 
 namespace {
-
-// The signal that asked teleoperation to end (0: none). The handler only stores it.
-std::atomic<int> g_stop_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "stored from a signal handler");
-extern "C" void onTeleopSignal(int signal) { g_stop_signal.store(signal); }
-
-// SIGINT and SIGTERM set g_stop_signal while this lives; the previous handlers come back after.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal.store(0);
-    struct sigaction action {};
-    action.sa_handler = onTeleopSignal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;  // no SA_RESTART: a sleeping wait returns early
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-  bool raised() const { return g_stop_signal.load() != 0; }
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
 
 // Records a device's link as it comes and goes: "robot realman://...: connected", "...: link
 // lost: why", "...: cannot connect: why" (once until it connects).
@@ -168,7 +138,7 @@ int runTeleop(const std::vector<std::string>& args) {
     print({{"t", elapsed()}, {"halt", "interrupted"}});
     if (events)
       events->record(devices::EventKind::Halt, std::string("interrupted (") +
-                                                   (g_stop_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT") + ")" +
+                                                   (signals.signal() == SIGTERM ? "SIGTERM" : "SIGINT") + ")" +
                                                    (unsent.empty() ? "" : "; " + unsent));
     endRun();
     return 130;

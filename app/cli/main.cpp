@@ -41,6 +41,12 @@ constexpr std::array kCommands{
             "Run safety-governed teleoperation headless, engaged from the start; JSON lines of state, halts and why "
             "engagement is blocked; --events writes the event log; SIGINT/SIGTERM slow-stops the robot (exit 130).",
             &pamc::cli::runTeleop},
+    Command{"track-camera",
+            "track-camera --robot URI --calibration RESULT.json [--config STUDIO.json] --freed HOST:PORT "
+            "[--camera-id N] [--rate HZ] [--duration S]",
+            "Send the camera pose (from the joints the robot reports) as FreeD D1 over UDP at a steady rate, "
+            "default 50 Hz; JSON lines each second; SIGINT/SIGTERM stops (exit 130).",
+            &pamc::cli::runTrackCamera},
     Command{"experiment", "experiment --scenario paper|default --repeat N --out DIR [--seed S] [--crbm-error-mm X] [--crbm-error-deg X]",
             "Rerun the paper's comparison on the simulated studio: N PAMC, multi-pose (2, 3, 6, 12 postures) and "
             "manual calibrations; every result and the report go to DIR.",

@@ -5,6 +5,7 @@
 #include "pamc/core/kinematics/SerialChain.h"
 
 #include <array>
+#include <cmath>
 #include <set>
 
 namespace pamc::core {
@@ -124,6 +125,40 @@ json toleranceJson(const PoseTolerance& tolerance) {
   return {{"position_mm", tolerance.position_mm}, {"rotation_deg", tolerance.rotation_deg}};
 }
 
+int integerInRange(const json& value, const std::string& where, int min, int max) {
+  if (!value.is_number_integer() && !(value.is_number_float() && std::isfinite(value.get<double>()) &&
+                                      value.get<double>() == std::floor(value.get<double>())))
+    reject(where, "expected a whole number, got " + shown(value));
+  const double x = value.get<double>();
+  if (x < min || x > max)
+    reject(where, shown(value) + " is out of range [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  return static_cast<int>(x);
+}
+
+// outputs: {"freed": {"host", "port", "camera_id", "rate_hz", "studio_in_world", "delay_ms"}}.
+FreedOutputConfig freedFromJson(const json& outputs, const std::string& where) {
+  if (!outputs.is_object()) reject(where, "expected {\"freed\": {...}}, got " + shown(outputs));
+  rejectUnknownKeys(outputs, {"freed"}, where);
+  FreedOutputConfig freed;
+  const auto it = outputs.find("freed");
+  if (it == outputs.end()) return freed;
+  const std::string at = child(where, "freed");
+  if (!it->is_object()) reject(at, "expected an object, got " + shown(*it));
+  rejectUnknownKeys(*it, {"host", "port", "camera_id", "rate_hz", "studio_in_world", "delay_ms"}, at);
+  if (const auto h = it->find("host"); h != it->end()) {
+    freed.host = text(*h, child(at, "host"));
+    if (freed.host.empty()) reject(child(at, "host"), "empty host name");
+  }
+  if (const auto v = it->find("port"); v != it->end()) freed.port = integerInRange(*v, child(at, "port"), 1, 65535);
+  if (const auto v = it->find("camera_id"); v != it->end())
+    freed.camera_id = integerInRange(*v, child(at, "camera_id"), 0, 255);
+  if (const auto v = it->find("rate_hz"); v != it->end()) freed.rate_hz = inRange(*v, child(at, "rate_hz"), 25.0, 100.0);
+  if (const auto v = it->find("studio_in_world"); v != it->end())
+    freed.X_WS = poseFromJson(*v, child(at, "studio_in_world"));
+  if (const auto v = it->find("delay_ms"); v != it->end()) freed.delay_ms = inRange(*v, child(at, "delay_ms"), 0.0, 1000.0);
+  return freed;
+}
+
 SafetyLimits safetyFromJson(const json& object, const std::string& where) {
   if (!object.is_object()) reject(where, "expected an object, got " + shown(object));
   std::set<std::string> known{"workspace_min_mm", "workspace_max_mm", "keep_out", "camera_volume_mm"};
@@ -156,7 +191,7 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
   const std::string top = expectFormat(doc, kStudioFormat, source);
   rejectUnknownKeys(doc,
                     {"format", "robot_model", "bodies", "crbm_in_flange", "camera_in_flange", "drift_watch", "teleop",
-                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance"},
+                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance", "outputs"},
                     top);
   StudioConfig config;
   if (const auto it = doc.find("robot_model"); it != doc.end()) {
@@ -209,6 +244,7 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
                                                     kRobotPoseMaxMm, kRobotPoseMinDeg, kRobotPoseMaxDeg);
   if (const auto it = doc.find("crbm_tolerance"); it != doc.end())
     config.crbm_tolerance = toleranceFromJson(*it, child(top, "crbm_tolerance"), 0.0, kCrbmMaxMm, 0.0, kCrbmMaxDeg);
+  if (const auto it = doc.find("outputs"); it != doc.end()) config.freed = freedFromJson(*it, child(top, "outputs"));
   return config;
 }
 
@@ -238,6 +274,14 @@ json studioConfigToJson(const StudioConfig& config) {
       {"safety", safety},
       {"robot_tool_in_flange", poseToJson(config.X_F_tool)},
       {"robot_pose_tolerance", toleranceJson(config.robot_pose_tolerance)},
+      {"outputs",
+       {{"freed",
+         {{"host", config.freed.host},
+          {"port", config.freed.port},
+          {"camera_id", config.freed.camera_id},
+          {"rate_hz", config.freed.rate_hz},
+          {"studio_in_world", poseToJson(config.freed.X_WS)},
+          {"delay_ms", config.freed.delay_ms}}}}},
   };
   if (config.crbm_tolerance) doc["crbm_tolerance"] = toleranceJson(*config.crbm_tolerance);
   if (config.drift_body) {

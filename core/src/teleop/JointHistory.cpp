@@ -30,6 +30,18 @@ std::optional<JointVector> JointHistory::at(double t_s) const {
   return JointVector(before->second + s * (after->second - before->second));
 }
 
+std::optional<JointVector> JointHistory::extrapolatedAt(double t_s, double max_ahead_s) const {
+  if (states_.empty() || t_s < states_.front().first) return std::nullopt;
+  if (t_s < states_.back().first) return at(t_s);
+  const auto& [t1, q1] = states_.back();
+  if (states_.size() < 2) return q1;
+  const auto& [t0, q0] = states_[states_.size() - 2];
+  const double interval = t1 - t0;
+  if (!(interval > 0.0)) return q1;
+  const double ahead = std::min({t_s - t1, interval, std::max(0.0, max_ahead_s)});
+  return JointVector(q1 + (ahead / interval) * (q1 - q0));
+}
+
 std::optional<double> JointHistory::newestTime() const {
   if (states_.empty()) return std::nullopt;
   return states_.back().first;

@@ -135,6 +135,51 @@ Socket acceptTcp(const Socket& listener) {
   return s;
 }
 
+Socket connectUdp(const std::string& host, std::uint16_t port, std::string& error) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* found = nullptr;
+  const std::string service = std::to_string(port);
+  if (const int rc = ::getaddrinfo(host.c_str(), service.c_str(), &hints, &found); rc != 0) {
+    error = "cannot resolve " + host + ": " + ::gai_strerror(rc);
+    return {};
+  }
+  error = "no address for " + host;
+  for (addrinfo* a = found; a; a = a->ai_next) {
+    Socket s(::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol));
+    if (!s.valid()) {
+      error = "socket: " + errnoText();
+      continue;
+    }
+    makeNonBlocking(s.fd());
+    if (::connect(s.fd(), a->ai_addr, a->ai_addrlen) != 0) {
+      error = "UDP to " + host + ":" + service + ": " + errnoText();
+      continue;
+    }
+    ::freeaddrinfo(found);
+    error.clear();
+    return s;
+  }
+  ::freeaddrinfo(found);
+  return {};
+}
+
+bool sendDatagram(const Socket& socket, std::span<const std::uint8_t> datagram, std::string& error) {
+  const ssize_t n = ::send(socket.fd(), datagram.data(), datagram.size(), MSG_NOSIGNAL);
+  if (n == static_cast<ssize_t>(datagram.size())) return true;
+  if (n >= 0) {
+    error = "datagram cut short: " + std::to_string(n) + " of " + std::to_string(datagram.size()) + " bytes sent";
+  } else if (errno == ECONNREFUSED) {
+    error = "the destination refused a datagram (nothing listening on that port)";
+  } else if (errno == EAGAIN || errno == EWOULDBLOCK) {
+    error = "send buffer full: datagram dropped";
+  } else {
+    error = "send: " + errnoText();
+  }
+  return false;
+}
+
 long sendSome(const Socket& socket, std::span<const std::uint8_t> data) {
   if (data.empty()) return 0;
   const ssize_t n = ::send(socket.fd(), data.data(), data.size(), MSG_NOSIGNAL);

@@ -45,6 +45,12 @@ std::uint16_t boundPort(const Socket& socket);
 // Accepts one pending connection (non-blocking, TCP_NODELAY), or an invalid socket.
 Socket acceptTcp(const Socket& listener);
 
+// A non-blocking UDP socket connected to host:port (so that send() reaches it and a refusal by
+// the destination comes back as an error), or an invalid one with the reason in error.
+Socket connectUdp(const std::string& host, std::uint16_t port, std::string& error);
+// Sends one datagram whole. False with the reason in error (the socket stays usable: a refused
+// datagram, ECONNREFUSED from an earlier one, or a full buffer).
+bool sendDatagram(const Socket& socket, std::span<const std::uint8_t> datagram, std::string& error);
 // Writes as much as the kernel takes now. Returns the count written, or -1 when the peer is gone.
 long sendSome(const Socket& socket, std::span<const std::uint8_t> data);
 // Writes everything, waiting up to timeout_s for room. False when the peer is gone or too slow.

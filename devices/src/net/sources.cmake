@@ -1,4 +1,5 @@
-# The network drivers (OpenIGTLink tracker, Realman robot) and their simulated servers.
+# The network drivers (OpenIGTLink tracker, Realman robot), their simulated servers, and the
+# FreeD D1 camera-pose output over UDP.
 target_sources(pamc_devices PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/IgtlCodec.cpp
   ${CMAKE_CURRENT_LIST_DIR}/IgtlTracker.cpp
@@ -6,6 +7,7 @@ target_sources(pamc_devices PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/RealmanCodec.cpp
   ${CMAKE_CURRENT_LIST_DIR}/RealmanRobot.cpp
   ${CMAKE_CURRENT_LIST_DIR}/FakeRealmanController.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/FreedOutput.cpp
   ${CMAKE_CURRENT_LIST_DIR}/PosixSocket.cpp
   ${CMAKE_CURRENT_LIST_DIR}/UriQuery.cpp
 )

@@ -37,7 +37,7 @@ SimulatedStudioConfig::SimulatedStudioConfig()
     : X_KW(poseOf({1.9, 0.3, -0.2}, {100.0, -50.0, 1900.0})),
       X_WB(poseOf({1.5 * kRadPerDeg, 0.0, 35.0 * kRadPerDeg}, {650.0, 420.0, -300.0})),
       X_FTc_design(core::makePose(Eigen::Matrix3d::Identity(), {0.0, 100.0, -3.5})),
-      X_FT(poseOf({-90.0 * kRadPerDeg, 0.0, 0.0}, {0.0, -60.0, 40.0})),
+      X_FT(poseOf({90.0 * kRadPerDeg, 0.0, 0.0}, {0.0, -60.0, 40.0})),  // optical T: looks along the flange's -y
       X_FM(poseOf({0.3, -0.2, 0.9}, {30.0, -80.0, 45.0})),
       X_WC_home(X_WB * poseOf({0.0, 0.0, 0.0}, {400.0, -300.0, 200.0})) {}
 

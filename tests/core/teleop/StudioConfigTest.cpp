@@ -80,8 +80,8 @@ TEST(StudioConfig, TheSafetyAndToleranceAdditionsTakeTheirDefaults) {
   EXPECT_EQ(c.safety.min_clearance_mm, 20.0);
   EXPECT_EQ(c.safety.clearance_slowdown_mm, 100.0);
   EXPECT_TRUE(c.safety.keep_out.empty());
-  EXPECT_EQ(c.safety.camera_volume_mm.min_mm, Eigen::Vector3d(-60, -60, -40));
-  EXPECT_EQ(c.safety.camera_volume_mm.max_mm, Eigen::Vector3d(60, 60, 160));
+  EXPECT_EQ(c.safety.camera_volume_mm.min_mm, Eigen::Vector3d(-60, -60, -160));
+  EXPECT_EQ(c.safety.camera_volume_mm.max_mm, Eigen::Vector3d(60, 60, 40));
   EXPECT_TRUE(c.X_F_tool.isApprox(Pose::Identity(), 0.0));
   EXPECT_EQ(c.robot_pose_tolerance.position_mm, 2.0);
   EXPECT_EQ(c.robot_pose_tolerance.rotation_deg, 0.5);

@@ -5,6 +5,7 @@
 // default. Units are in the key names (mm, deg, ms).
 
 #include "pamc/core/Geometry.h"
+#include "pamc/core/output/FreeD.h"
 #include "pamc/core/teleop/SafetyLimits.h"
 #include "pamc/core/teleop/TeleopMapping.h"
 
@@ -24,9 +25,10 @@ struct StudioConfig {
   std::string gripper_body = "gripper";
   std::string crbm_body = "crbm";
   // The machined CRBM mount X_FTc (the paper's value) and the camera mount X_FT (the simulated
-  // studio's: the lens 60 mm off the flange axis, looking along the flange's -y).
+  // studio's: the lens 60 mm off the flange axis, looking along the flange's -y). T is optical:
+  // +z looks, +x right and +y down in the image (here the image's down is the flange's +z).
   Pose X_FTc = makePose(Eigen::Matrix3d::Identity(), {0.0, 100.0, -3.5});
-  Pose X_FT = makePose(expSO3({-1.5707963267948966, 0.0, 0.0}), {0.0, -60.0, 40.0});
+  Pose X_FT = makePose(expSO3({1.5707963267948966, 0.0, 0.0}), {0.0, -60.0, 40.0});
   // The body tracked on the robot for the drift watchdog, and its mount (defaults: the CRBM).
   std::optional<std::string> drift_body = std::string("crbm");
   std::optional<Pose> X_F_drift;           // nullopt: X_FTc
@@ -40,6 +42,8 @@ struct StudioConfig {
   PoseTolerance robot_pose_tolerance{2.0, 0.5};
   // One standard deviation of the machined CRBM mount's error (crbm_tolerance), when known.
   std::optional<PoseTolerance> crbm_tolerance;
+  // outputs.freed: where and how the camera pose goes out as FreeD D1.
+  FreedOutputConfig freed;
 };
 
 StudioConfig studioConfigFromJson(const nlohmann::json& doc, const std::string& source);

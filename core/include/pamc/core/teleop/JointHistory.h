@@ -25,6 +25,10 @@ class JointHistory {
   // 0.1 s older (a clock that restarted) starts the history again.
   void add(double t_s, const JointVector& joints);
   std::optional<JointVector> at(double t_s) const;
+  // As at() inside the history; for t newer than every state it goes on along the last two
+  // states' joint velocity, for at most one interval between them and at most max_ahead_s, and
+  // holds there (the camera output, which must give a pose at every output instant).
+  std::optional<JointVector> extrapolatedAt(double t_s, double max_ahead_s) const;
   std::optional<double> newestTime() const;
   void clear() { states_.clear(); }
   std::size_t size() const { return states_.size(); }

@@ -68,7 +68,8 @@ struct SafetyLimits {
   double min_clearance_mm = 20.0;
   double clearance_slowdown_mm = 100.0;
   std::vector<KeepOutBox> keep_out;
-  LocalBox camera_volume_mm{{-60.0, -60.0, -40.0}, {60.0, 60.0, 160.0}};
+  // The camera body in T (optical: +z looks): 40 mm in front of the lens centre, 160 mm behind.
+  LocalBox camera_volume_mm{{-60.0, -60.0, -160.0}, {60.0, 60.0, 40.0}};
 };
 
 }  // namespace pamc::core

@@ -5,7 +5,8 @@
 //
 // Two modes:
 // - Aligned (the paper's): the camera takes the gripper frame's attitude, so X_TC has no
-//   rotation; its translation is the offset captured at engagement.
+//   rotation; its translation is the offset captured at engagement. T being optical (+z looks),
+//   the camera then looks along the gripper frame's +z.
 // - Relative (clutch): X_TC is captured whole at engagement, so nothing jumps; the gripper's
 //   translation since engagement is scaled (0.2 for fine work) and applied to the anchor: an
 //   absolute target, never accumulated deltas. Re-engaging re-anchors.
