@@ -27,7 +27,7 @@ using pamc::testing::attitudeError;
 using pamc::testing::attitudeFromAngles;
 using pamc::testing::decodeD1;
 using pamc::testing::UdpReceiver;
-using pamc::testing::waitFor;
+using pamc::devices::testing::waitFor;
 
 constexpr double kRobotClockOffsetS = 1000.0;  // the robot's clock runs 1000 s ahead of ours
 
@@ -215,9 +215,12 @@ TEST(FreedOutput, NothingIsSentWhileTheRobotIsDisconnectedSilentOrUncalibrated) 
   EXPECT_EQ(output.status().idle_reason, "output off");
   robot->start([&](const RobotState& s) { output.addState(s); });
   ASSERT_TRUE(output.start());
-  const auto drain = [&] {
+  // Packets that arrive within the next `seconds`.
+  const auto countFor = [&](double seconds) {
     int n = 0;
-    while (receiver.receive()) ++n;
+    const double until = steadyNow() + seconds;
+    while (steadyNow() < until)
+      if (receiver.receive()) ++n;
     return n;
   };
   const auto idleWith = [&](const std::string& words) {
@@ -225,25 +228,22 @@ TEST(FreedOutput, NothingIsSentWhileTheRobotIsDisconnectedSilentOrUncalibrated) 
   };
 
   ASSERT_TRUE(idleWith("robot not connected")) << output.status().idle_reason;
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(drain(), 0);
+  EXPECT_EQ(countFor(0.2), 0);
 
   robot->connected_ = true;
   ASSERT_TRUE(idleWith("no calibration active")) << output.status().idle_reason;
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(drain(), 0);
+  EXPECT_EQ(countFor(0.2), 0);
   EXPECT_EQ(output.status().packets_sent, 0u);
 
   output.setCalibration(rig.X_WB);
   ASSERT_TRUE(waitFor([&] { return output.status().sending; }));
-  EXPECT_GT(drain(), 0);
+  EXPECT_GT(countFor(0.2), 5);
   EXPECT_TRUE(output.status().idle_reason.empty());
 
   robot->reporting_ = false;  // the controller goes quiet with the link up
   ASSERT_TRUE(idleWith("robot states stale")) << output.status().idle_reason;
-  drain();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(drain(), 0);
+  countFor(0.05);  // what was on its way
+  EXPECT_EQ(countFor(0.2), 0);
 
   robot->reporting_ = true;
   ASSERT_TRUE(waitFor([&] { return output.status().sending; }));

@@ -102,11 +102,11 @@ Bytes asVersion2(::igtl::MessageBase* message, const Metadata& metadata, std::ui
   igtl_header_convert_byte_order(&h);  // network to host order
   h.version = 2;
   h.body_size = body.size();
-  h.crc = crc64(body.data(), body.size(), 0ULL);
+  h.crc = ::crc64(body.data(), body.size(), 0ULL);  // the library's CRC-64
   igtl_header_convert_byte_order(&h);  // back to network order
-  Bytes out(IGTL_HEADER_SIZE);
+  Bytes out(IGTL_HEADER_SIZE + body.size());
   std::memcpy(out.data(), &h, IGTL_HEADER_SIZE);
-  out.insert(out.end(), body.begin(), body.end());
+  std::copy(body.begin(), body.end(), out.begin() + IGTL_HEADER_SIZE);
   return out;
 }
 
@@ -200,7 +200,8 @@ TEST(IgtlInterop, LibraryVersion2TDataWithMetadataDecodes) {
 
   // The same message with one byte of the metadata changed fails the library's CRC: dropped.
   Bytes bad = bytes;
-  bad.back() ^= 0x01;
+  ASSERT_GT(bad.size(), kHeaderSize + 12);
+  bad.at(bad.size() - 1) ^= 0x01;
   StreamParser strict;
   out.clear();
   ASSERT_TRUE(strict.feed(bad, out));
