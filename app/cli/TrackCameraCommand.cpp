@@ -93,10 +93,13 @@ int runTrackCamera(const std::vector<std::string>& args) {
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const auto print = [](const nlohmann::json& line) { std::cout << line.dump() << std::endl; };
   std::string idle_shown;
+  std::string idle_before_stop;  // the final line says why nothing was sent, not "output off"
   double next_report = 1.0;
   const auto report = [&](bool final_line) {
-    const devices::FreedOutputStatus s = output.status();
-    if (!s.sending && s.idle_reason != idle_shown && s.idle_reason != "starting") {
+    devices::FreedOutputStatus s = output.status();
+    if (final_line) s.idle_reason = idle_before_stop;
+    else idle_before_stop = s.sending ? std::string() : s.idle_reason;
+    if (!final_line && !s.sending && s.idle_reason != idle_shown && s.idle_reason != "starting") {
       idle_shown = s.idle_reason;
       print({{"t", elapsed()}, {"idle", s.idle_reason}});
     }
@@ -106,7 +109,7 @@ int runTrackCamera(const std::vector<std::string>& args) {
     nlohmann::json line = {{"t", elapsed()}, {"packets", s.packets_sent}, {"rate_hz", s.measured_rate_hz},
                            {"sending", s.sending}};
     if (s.X_ST) line["camera"] = cameraJson(*s.X_ST);
-    if (!s.sending) line["idle"] = s.idle_reason;
+    if (!s.sending && !s.idle_reason.empty()) line["idle"] = s.idle_reason;
     if (final_line) {
       line["send_failures"] = s.send_failures;
       line["skipped_ticks"] = s.skipped_ticks;

@@ -28,7 +28,9 @@ inline Pose studioBase() {  // X_WB: the robot base about 2 m from the reference
   return makePose(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.1, 0.2, 1.0).normalized()).toRotationMatrix(),
                   {1500.0, -900.0, 1200.0});
 }
-inline Pose cameraMount() { return makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 80.0}); }
+// The camera 80 mm out on the flange axis, its body (the default camera volume, behind the lens
+// in the optical T) reaching outward from there: T = the flange turned half a turn about x.
+inline Pose cameraMount() { return makePose(Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal().toDenseMatrix(), {0.0, 0.0, 80.0}); }
 
 class TeleopHarness {
  public:

@@ -68,7 +68,7 @@ struct SafetyLimits {
   double min_clearance_mm = 20.0;
   double clearance_slowdown_mm = 100.0;
   std::vector<KeepOutBox> keep_out;
-  // The camera body in T (optical: +z looks): 40 mm in front of the lens centre, 160 mm behind.
+  // The camera body in T (optical: +z looks): 40 mm ahead of the lens centre to 160 mm behind.
   LocalBox camera_volume_mm{{-60.0, -60.0, -160.0}, {60.0, 60.0, 40.0}};
 };
 
