@@ -24,7 +24,7 @@ void BM_CollisionClearance(benchmark::State& state) {
   limits.keep_out.push_back({"tracker stand", KeepOutBox::Frame::World, {1350, -1660, -50}, {1650, -1520, 1500}});
   limits.keep_out.push_back({"table edge", KeepOutBox::Frame::Base, {-600, 250, -50}, {-250, 700, 100}});
   const Pose X_WB = makePose(Eigen::AngleAxisd(90.0 * kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {1500, -900, 0});
-  const Pose X_FT = makePose(Eigen::AngleAxisd(-90.0 * kRadPerDeg, Eigen::Vector3d::UnitX()).toRotationMatrix(), {0, -60, 40});
+  const Pose X_FT = makePose(Eigen::AngleAxisd(90.0 * kRadPerDeg, Eigen::Vector3d::UnitX()).toRotationMatrix(), {0, -60, 40});  // optical T
   const CollisionModel model(rm65b(), limits, X_WB, X_FT);
   JointVector q0(6);
   q0 << 0.0, 20 * kRadPerDeg, 70 * kRadPerDeg, 0.0, 60 * kRadPerDeg, 0.0;

@@ -36,7 +36,9 @@ double microseconds(Clock::duration d) { return std::chrono::duration<double, st
 
 void BM_GovernorCycle(benchmark::State& state) {
   const Pose X_WB = makePose(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {1500, -900, 1200});
-  const Pose X_FT = makePose(Eigen::Matrix3d::Identity(), {0, 0, 80});
+  // The camera 80 mm out on the flange axis, optical T (the flange turned half a turn about x).
+  const Eigen::Matrix3d half_turn_x = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  const Pose X_FT = makePose(half_turn_x, {0, 0, 80});
   SafetyGovernor governor(rm65b(), SafetyLimits{}, X_WB, X_FT);
   if (state.range(0) == 1) governor.setInputFilter(GripperFilter(0.2, 8.0));
   JointVector q(6);
@@ -44,7 +46,7 @@ void BM_GovernorCycle(benchmark::State& state) {
   RobotFeedback robot;
   robot.connected = true;
   robot.joints = q;
-  const Pose X_WC0 = X_WB * rm65b().forward(q) * X_FT * makePose(Eigen::Matrix3d::Identity(), {0, 0, 300});
+  const Pose X_WC0 = X_WB * rm65b().forward(q) * X_FT * makePose(half_turn_x, {0, 0, -300});  // 300 mm out along F's z
   governor.arm(q);
   governor.engage(TeleopMode::Relative, 1.0);
 #ifdef PAMC_HAVE_KDL

@@ -103,7 +103,6 @@ int runTrackCamera(const std::vector<std::string>& args) {
       idle_shown = s.idle_reason;
       print({{"t", elapsed()}, {"idle", s.idle_reason}});
     }
-    if (s.sending) idle_shown.clear();
     if (!final_line && elapsed() < next_report) return;
     next_report += 1.0;
     nlohmann::json line = {{"t", elapsed()}, {"packets", s.packets_sent}, {"rate_hz", s.measured_rate_hz},

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <sstream>
 
 using namespace pamc::core;
@@ -115,6 +116,21 @@ TEST_F(TrackCameraCli, SendsTheModelsCameraPoseAsFreedD1FromTheFakeController) {
     EXPECT_NEAR(d->tilt_deg, expected.tilt_rad * kDegPerRad, 0.01);
     EXPECT_NEAR(d->roll_deg, expected.roll_rad * kDegPerRad, 0.01);
   }
+
+  // For the record (the test log): the first and last packets next to the model's pose.
+  const auto print = [&](const char* what, const Datagram& p) {
+    const auto d = decodeD1(p.bytes);
+    if (!d) return;
+    std::printf("%s packet: pan %.5f tilt %.5f roll %.5f deg, X %.3f Y %.3f Z %.3f mm\n", what, d->pan_deg, d->tilt_deg,
+                d->roll_deg, d->position_mm.x(), d->position_mm.y(), d->position_mm.z());
+  };
+  if (!packets.empty()) {
+    print("first", packets.front());
+    print("last ", packets.back());
+  }
+  std::printf("model       : pan %.5f tilt %.5f roll %.5f deg, X %.3f Y %.3f Z %.3f mm (%zu packets)\n",
+              expected.pan_rad * kDegPerRad, expected.tilt_rad * kDegPerRad, expected.roll_rad * kDegPerRad,
+              X_ST.translation().x(), X_ST.translation().y(), X_ST.translation().z(), packets.size());
 
   const std::vector<nlohmann::json> out = lines(track.out());
   ASSERT_FALSE(out.empty());
