@@ -8,7 +8,8 @@
 // (deadlines missed by more than a period), send failures; the 1-minute load average at the start
 // and the end (the machine is shared: the figures include everyone else's scheduling).
 //
-// Run: PAMC_FREED_SESSION_S=60 build/bin/pamc_bench_freed_output
+// Run: PAMC_FREED_SESSION_S=60 build/bin/pamc_bench_freed_output (both variants, 2 x 60 s), or
+// --benchmark_filter=realtime:1 for the output as it runs by default.
 #include "pamc/core/kinematics/SerialChain.h"
 #include "pamc/devices/net/FreedOutput.h"
 
@@ -114,6 +115,7 @@ Jitter jitterOf(const std::vector<double>& times_s, double period_s) {
 void BM_FreedOutputJitter(benchmark::State& state) {
   const double rate_hz = static_cast<double>(state.range(0));
   const double session_s = static_cast<double>(state.range(1));
+  const bool realtime = state.range(2) != 0;
   const double period_s = 1.0 / rate_hz;
   for (auto _ : state) {
     const double load_start = loadAverage();
@@ -123,6 +125,7 @@ void BM_FreedOutputJitter(benchmark::State& state) {
     options.freed.host = "127.0.0.1";
     options.freed.port = receiver.port();
     options.freed.rate_hz = rate_hz;
+    options.realtime_thread = realtime;
     FreedOutput output(robot, *core::robotModelByName("rm65b"), core::Pose::Identity(), options);
     output.setCalibration(core::Pose::Identity());
     std::mutex mutex;
@@ -164,17 +167,21 @@ void BM_FreedOutputJitter(benchmark::State& state) {
     state.counters["recv_jitter_p99_ms"] = at_arrival.p99_ms;
     state.counters["recv_jitter_max_ms"] = at_arrival.max_ms;
     state.counters["skipped_ticks"] = static_cast<double>(status.skipped_ticks);
+    state.counters["realtime_thread"] = status.realtime_thread ? 1.0 : 0.0;
     state.counters["send_failures"] = static_cast<double>(status.send_failures);
     state.counters["load_start"] = load_start;
     state.counters["load_end"] = loadAverage();
   }
 }
-// Arguments: rate (Hz), session (s; PAMC_FREED_SESSION_S overrides the default 60).
+// Arguments: rate (Hz), session (s; PAMC_FREED_SESSION_S overrides the default 60), and whether
+// the output asks for a real-time thread (1, its default) or runs as an ordinary one (0).
 BENCHMARK(BM_FreedOutputJitter)
     ->Apply([](benchmark::internal::Benchmark* b) {
-      b->Args({50, static_cast<std::int64_t>(envSeconds("PAMC_FREED_SESSION_S", 60.0))});
+      const auto session = static_cast<std::int64_t>(envSeconds("PAMC_FREED_SESSION_S", 60.0));
+      b->Args({50, session, 1});
+      b->Args({50, session, 0});
     })
-    ->ArgNames({"rate_hz", "session_s"})
+    ->ArgNames({"rate_hz", "session_s", "realtime"})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

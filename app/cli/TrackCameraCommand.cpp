@@ -112,6 +112,7 @@ int runTrackCamera(const std::vector<std::string>& args) {
     if (final_line) {
       line["send_failures"] = s.send_failures;
       line["skipped_ticks"] = s.skipped_ticks;
+      line["realtime_thread"] = s.realtime_thread;
       line["destination"] = s.destination;
       line["camera_id"] = s.camera_id;
       if (!s.last_error.empty()) line["last_error"] = s.last_error;

@@ -4,6 +4,9 @@
 #include "pamc/core/Errors.h"
 #include "pamc/core/teleop/JointHistory.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -134,13 +137,22 @@ struct FreedOutput::Impl {
     return core::cameraInStudio(options.freed.X_WS, *X_WB, chain.forward(*q), X_FT);
   }
 
+  // SCHED_FIFO at a low real-time priority: above every ordinary thread, below the kernel's own.
+  static bool raiseToRealtime() {
+    sched_param param{};
+    param.sched_priority = std::max(1, sched_get_priority_min(SCHED_FIFO) + 9);
+    return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+  }
+
   void run(SteadyTime t0) {
+    const bool realtime = options.realtime_thread && raiseToRealtime();
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(1.0 / options.freed.rate_hz));
     std::string error;
     net::Socket socket = net::connectUdp(options.freed.host, static_cast<std::uint16_t>(options.freed.port), error);
     std::int64_t tick = 0;
     std::unique_lock lock(mutex);
+    status.realtime_thread = realtime;
     if (!socket.valid()) status.last_error = error;
     while (!stopping) {
       const SteadyTime deadline = t0 + tick * period;

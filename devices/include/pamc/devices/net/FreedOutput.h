@@ -2,7 +2,8 @@
 // The camera pose out to a render engine as FreeD D1 over UDP (core/output/FreeD.h for the
 // packet): at a steady rate (outputs.freed.rate_hz, 50 Hz by default, 25-100) whatever the
 // robot's state rate, on a thread of its own scheduled on absolute deadlines (tick k at
-// start + k / rate; a tick missed by more than a period is skipped, never sent late in a burst).
+// start + k / rate; a tick missed by more than a period is skipped, never sent late in a burst),
+// with a real-time scheduling class when the system allows it (FreedOutputOptions).
 //
 // At every tick t (the steady clock), the pose is the camera's at t - delay_ms (delay_ms lines
 // the tracking up with the video, which arrives later): the joints the robot reported are
@@ -41,6 +42,10 @@ struct FreedOutputOptions {
   core::FreedOutputConfig freed;      // destination, camera id, rate, studio frame, delay
   double stale_after_s = 0.5;         // robot states older than this: nothing is sent
   double max_extrapolation_s = 0.05;  // beyond the newest state, at most this far ahead
+  // Ask for a real-time scheduling class (SCHED_FIFO, a low priority) for the output's thread, as
+  // audio and video outputs do: on a loaded machine an ordinary thread wakes late. Without the
+  // permission (CAP_SYS_NICE or an rtprio limit) it runs as an ordinary thread, and says so.
+  bool realtime_thread = true;
 };
 
 struct FreedOutputStatus {
@@ -54,6 +59,7 @@ struct FreedOutputStatus {
   std::uint64_t packets_sent = 0;
   std::uint64_t send_failures = 0;
   std::uint64_t skipped_ticks = 0;   // deadlines missed by more than a period
+  bool realtime_thread = false;      // the thread got the real-time scheduling it asked for
   std::string last_error;            // the latest failure to send or to open the socket
   std::optional<core::Pose> X_ST;    // the camera pose in the latest packet sent
 };
