@@ -33,6 +33,7 @@ add_library(pamc_ui
   include/pamc/ui/DeviceSession.h
   include/pamc/ui/DeviationChart.h
   include/pamc/ui/MultiPosePanel.h
+  include/pamc/ui/OutputPanel.h
   include/pamc/ui/Studio.h
   include/pamc/ui/TeleopPanel.h
   src/CalibrationPanel.cpp
@@ -42,6 +43,7 @@ add_library(pamc_ui
   src/DeviceSession.cpp
   src/DeviationChart.cpp
   src/MultiPosePanel.cpp
+  src/OutputPanel.cpp
   src/RobotPose.h
   src/Studio.cpp
   src/TeleopPanel.cpp

@@ -9,6 +9,7 @@ pamc_add_test(pamc-ui-tests ui
     DemoSceneTest.cpp
     MainWindowTest.cpp
     MultiPoseFlowTest.cpp
+    OutputPanelTest.cpp
     SceneModelTest.cpp
     SceneViewFallbackTest.cpp
     StudioCommandLineTest.cpp

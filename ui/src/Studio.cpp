@@ -13,6 +13,7 @@
 #include "pamc/ui/DeviationChart.h"
 #include "pamc/ui/MainWindow.h"
 #include "pamc/ui/MultiPosePanel.h"
+#include "pamc/ui/OutputPanel.h"  // FreeD output (issue 16)
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/SceneView.h"
 #include "pamc/ui/TeleopPanel.h"
@@ -112,6 +113,17 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   auto* comparisonPanel = new ComparisonPanel(store_, window_);  // a tab beside teleoperation
   window_->addPanel(comparisonPanel, Qt::BottomDockWidgetArea);
   window_->tabifyDockWidget(teleopPanel_, comparisonPanel);
+  // --- FreeD output (issue 16): the Output panel, a tab beside teleoperation, fed the robot and
+  // the active calibration; setConfig() below passes it the configuration. ---
+  auto* outputPanel = new OutputPanel(window_);
+  outputPanel->setConfig(config_);
+  window_->addPanel(outputPanel, Qt::BottomDockWidgetArea);
+  window_->tabifyDockWidget(teleopPanel_, outputPanel);
+  connect(session_, &DeviceSession::devicesChanged, outputPanel, [this, outputPanel] { outputPanel->setRobot(session_->sharedRobot()); });
+  connect(store_, &CalibrationStore::activeChanged, outputPanel, [this, outputPanel] {
+    outputPanel->setCalibration(store_->active() ? std::optional<core::Pose>(store_->active()->result.X_WB) : std::nullopt);
+  });
+  // --- end FreeD output ---
   teleopPanel_->raise();
   // The multi-pose drive and teleoperation never command the robot together; any stop ends both.
   multiPosePanel_->setRobotBusyCheck([this] {
@@ -365,6 +377,7 @@ void Studio::setConfig(const core::StudioConfig& config) {
   // A running loop was built from the old limits and mounts: it stops before they change.
   if (teleopPanel_->loopRunning()) teleopPanel_->disarm();
   config_ = config;
+  if (auto* output = window_->findChild<OutputPanel*>()) output->setConfig(config_);  // FreeD output (issue 16)
   window_->sceneModel()->setWorkspaceBox(WorkspaceBox{config_.safety.workspace_min_mm, config_.safety.workspace_max_mm});
   window_->sceneModel()->setKeepOutBoxes(config_.safety.keep_out);
   rebuildCollisionModel();
