@@ -10,6 +10,7 @@ add_executable(pamc-cli
   cli/FakeRobotCommand.cpp
   cli/TeleopCommand.cpp
   cli/CaptureCommand.cpp
+  cli/TrackCameraCommand.cpp
   cli/StopSignals.cpp
   cli/ExperimentCommand.cpp
   cli/ReportCommand.cpp

@@ -34,6 +34,7 @@ add_library(pamc_ui
   include/pamc/ui/DeviationChart.h
   include/pamc/ui/MethodResultsTable.h
   include/pamc/ui/MultiPosePanel.h
+  include/pamc/ui/OutputPanel.h
   include/pamc/ui/Studio.h
   include/pamc/ui/TeleopPanel.h
   include/pamc/ui/Theme.h
@@ -45,6 +46,7 @@ add_library(pamc_ui
   src/DeviationChart.cpp
   src/MethodResultsTable.cpp
   src/MultiPosePanel.cpp
+  src/OutputPanel.cpp
   src/RobotPose.h
   src/Studio.cpp
   src/TeleopPanel.cpp

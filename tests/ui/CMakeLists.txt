@@ -10,6 +10,7 @@ pamc_add_test(pamc-ui-tests ui
     MainWindowLayoutTest.cpp
     MainWindowTest.cpp
     MultiPoseFlowTest.cpp
+    OutputPanelTest.cpp
     SceneModelTest.cpp
     SceneViewFallbackTest.cpp
     StudioCommandLineTest.cpp

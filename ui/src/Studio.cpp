@@ -13,6 +13,7 @@
 #include "pamc/ui/DeviationChart.h"
 #include "pamc/ui/MainWindow.h"
 #include "pamc/ui/MultiPosePanel.h"
+#include "pamc/ui/OutputPanel.h"
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/SceneView.h"
 #include "pamc/ui/TeleopPanel.h"
@@ -104,6 +105,8 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   deviationChart_ = new DeviationChart(session_, store_, config, window_);
   calibrationPanel_->setWindowTitle(tr("PAMC"));
   auto* comparisonPanel = new ComparisonPanel(store_, window_);
+  outputPanel_ = new OutputPanel(window_);
+  outputPanel_->setConfig(config_);
   // The default layout (View > Reset Layout), one line a panel: devices on the left, the
   // calibration methods as tabs on the right, teleoperation and the live deviation side by side
   // at the bottom. New panels go in the same way (a tab behind one of these, or an area).
@@ -112,6 +115,7 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->addPanel(multiPosePanel_, Qt::RightDockWidgetArea, calibrationPanel_);
   window_->addPanel(comparisonPanel, Qt::RightDockWidgetArea, calibrationPanel_);
   window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea, nullptr, 3);
+  window_->addPanel(outputPanel_, Qt::BottomDockWidgetArea, teleopPanel_);
   window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea, nullptr, 2);
   // The emergency stop: in the window's safety strip, never in a dock.
   window_->setEmergencyStop(teleopPanel_->emergencyStopButton());
@@ -120,6 +124,11 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->statusBar()->addPermanentWidget(eventLogLabel_);
   openEventLog();
   teleopPanel_->setEventLog(events_);
+  // The camera tracking output (FreeD) follows the robot and the active calibration.
+  connect(session_, &DeviceSession::devicesChanged, outputPanel_, [this] { outputPanel_->setRobot(session_->sharedRobot()); });
+  connect(store_, &CalibrationStore::activeChanged, outputPanel_, [this] {
+    outputPanel_->setCalibration(store_->active() ? std::optional<core::Pose>(store_->active()->result.X_WB) : std::nullopt);
+  });
   // The multi-pose drive and teleoperation never command the robot together; any stop ends both.
   multiPosePanel_->setRobotBusyCheck([this] {
     return teleopPanel_->loopRunning() ? tr("teleoperation is armed; disarm it first") : QString();
@@ -359,6 +368,7 @@ void Studio::setConfig(const core::StudioConfig& config) {
   if (teleopPanel_->loopRunning()) teleopPanel_->disarm();
   config_ = config;
   sceneFeed_->setConfig(config_);
+  outputPanel_->setConfig(config_);
   rebuildCollisionModel();
   updateScene();
 }

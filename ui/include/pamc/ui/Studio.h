@@ -57,6 +57,7 @@ class SceneModelUpdater;
 class DeviationChart;
 class MainWindow;
 class MultiPosePanel;
+class OutputPanel;
 class TeleopPanel;
 
 struct StudioStartup {
@@ -138,6 +139,7 @@ class Studio : public QObject {
   MultiPosePanel* multiPosePanel_;
   DeviationChart* deviationChart_;
   TeleopPanel* teleopPanel_;
+  OutputPanel* outputPanel_;  // the camera tracking output (FreeD D1)
   QTimer* statusTimer_;
   QLabel* eventLogLabel_;
   std::shared_ptr<devices::EventLog> events_;
