@@ -156,7 +156,8 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
   const std::string top = expectFormat(doc, kStudioFormat, source);
   rejectUnknownKeys(doc,
                     {"format", "robot_model", "bodies", "crbm_in_flange", "camera_in_flange", "drift_watch", "teleop",
-                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance"},
+                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance",
+                     "body_geometry"},
                     top);
   StudioConfig config;
   if (const auto it = doc.find("robot_model"); it != doc.end()) {
@@ -209,6 +210,16 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
                                                     kRobotPoseMaxMm, kRobotPoseMinDeg, kRobotPoseMaxDeg);
   if (const auto it = doc.find("crbm_tolerance"); it != doc.end())
     config.crbm_tolerance = toleranceFromJson(*it, child(top, "crbm_tolerance"), 0.0, kCrbmMaxMm, 0.0, kCrbmMaxDeg);
+  if (const auto it = doc.find("body_geometry"); it != doc.end()) {
+    const std::string where = child(top, "body_geometry");
+    if (!it->is_object()) reject(where, "expected {\"<body name>\": \"<geometry INI path>\", ...}, got " + shown(*it));
+    for (const auto& [body, value] : it->items()) {
+      if (body.empty()) reject(where, "empty body name");
+      const std::string path = text(value, child(where, body));
+      if (path.empty()) reject(child(where, body), "empty geometry INI path");
+      config.body_geometry[body] = path;
+    }
+  }
   return config;
 }
 
@@ -240,6 +251,7 @@ json studioConfigToJson(const StudioConfig& config) {
       {"robot_pose_tolerance", toleranceJson(config.robot_pose_tolerance)},
   };
   if (config.crbm_tolerance) doc["crbm_tolerance"] = toleranceJson(*config.crbm_tolerance);
+  if (!config.body_geometry.empty()) doc["body_geometry"] = config.body_geometry;
   if (config.drift_body) {
     json watch = {{"body", *config.drift_body}};
     if (config.X_F_drift) watch["body_in_flange"] = poseToJson(*config.X_F_drift);
@@ -251,11 +263,30 @@ json studioConfigToJson(const StudioConfig& config) {
 }
 
 StudioConfig readStudioConfig(const std::filesystem::path& path) {
-  return studioConfigFromJson(readJsonFile(path), path.string());
+  StudioConfig config = studioConfigFromJson(readJsonFile(path), path.string());
+  config.folder = path.parent_path();
+  return config;
 }
 
 void writeStudioConfig(const std::filesystem::path& path, const StudioConfig& config) {
   writeFileAtomically(path, studioConfigToJson(config).dump(1) + "\n");
+}
+
+std::filesystem::path bodyGeometryPath(const StudioConfig& config, const std::string& path) {
+  const std::filesystem::path written(path);
+  return written.is_relative() ? config.folder / written : written;
+}
+
+BodyGeometries readBodyGeometries(const StudioConfig& config) {
+  BodyGeometries result;
+  for (const auto& [body, path] : config.body_geometry) {
+    try {
+      result.bodies.emplace(body, readGeometryIni(bodyGeometryPath(config, path)));
+    } catch (const std::exception& e) {
+      result.errors.push_back("body_geometry." + body + ": " + e.what());
+    }
+  }
+  return result;
 }
 
 }  // namespace pamc::core

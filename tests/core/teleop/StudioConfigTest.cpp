@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 
 using namespace pamc::core;
@@ -226,4 +227,88 @@ TEST(StudioConfig, BadAdditionsAreRejectedWithTheKeyAndValue) {
     const std::string message = rejection(doc);
     EXPECT_EQ(message.rfind(expected, 0), 0u) << "got \"" << message << "\" for " << doc.dump();
   }
+}
+
+// body_geometry (issue 14): the marker geometry INI of any tracked body, the path kept as written.
+
+namespace {
+
+std::filesystem::path freshFolder(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("pamc-studio-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void writeText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+const char* kFourMarkers =
+    "[geometry]\ncount=4\nid=1100\n"
+    "[fiducial0]\nx=0\ny=0\nz=0\n"
+    "[fiducial1]\nx=50.5\ny=0\nz=0\n"
+    "[fiducial2]\nx=0\ny=40\nz=0\n"
+    "[fiducial3]\nx=-20\ny=-30\nz=5\n";
+
+}  // namespace
+
+TEST(StudioConfig, BodyGeometryParsesAndRoundTripsThePathsAsWritten) {
+  const json doc = {{"format", "pamc-studio/1"},
+                    {"body_geometry", {{"crbm", "geometry/crbm.ini"}, {"wand", "/opt/studio/wand.ini"}}}};
+  const StudioConfig c = studioConfigFromJson(doc, "studio.json");
+  ASSERT_EQ(c.body_geometry.size(), 2u);
+  EXPECT_EQ(c.body_geometry.at("crbm"), "geometry/crbm.ini");
+  EXPECT_EQ(c.body_geometry.at("wand"), "/opt/studio/wand.ini");  // any tracked body, not only the three
+  EXPECT_EQ(studioConfigToJson(c).at("body_geometry"), doc.at("body_geometry"));
+  // Without entries the key is left out.
+  EXPECT_FALSE(studioConfigToJson(StudioConfig{}).contains("body_geometry"));
+
+  // Through a file: the path stays as written, and resolves against the file's folder.
+  const std::filesystem::path dir = freshFolder("geometry-roundtrip");
+  writeStudioConfig(dir / "studio.json", c);
+  const StudioConfig back = readStudioConfig(dir / "studio.json");
+  EXPECT_EQ(back.body_geometry, c.body_geometry);
+  EXPECT_EQ(back.folder, dir);
+  EXPECT_EQ(bodyGeometryPath(back, "geometry/crbm.ini"), dir / "geometry/crbm.ini");
+  EXPECT_EQ(bodyGeometryPath(back, "/opt/studio/wand.ini"), std::filesystem::path("/opt/studio/wand.ini"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(StudioConfig, BadBodyGeometryIsRejectedWithTheKey) {
+  const auto top = [](const json& value) { return json{{"format", "pamc-studio/1"}, {"body_geometry", value}}; };
+  const std::vector<std::pair<json, std::string>> cases{
+      {top({{"crbm", ""}}), "studio.json: body_geometry.crbm: empty geometry INI path"},
+      {top({{"crbm", 4}}), "studio.json: body_geometry.crbm: expected a string, got 4"},
+      {top({{"", "a.ini"}}), "studio.json: body_geometry: empty body name"},
+      {top("crbm.ini"), "studio.json: body_geometry: expected {\"<body name>\": \"<geometry INI path>\", ...}, got \"crbm.ini\""},
+  };
+  for (const auto& [doc, expected] : cases) {
+    const std::string message = rejection(doc);
+    EXPECT_EQ(message.rfind(expected, 0), 0u) << "got \"" << message << "\" for " << doc.dump();
+  }
+}
+
+TEST(StudioConfig, BodyGeometriesAreReadAndAMissingOrBadIniIsNamedWithItsKey) {
+  const std::filesystem::path dir = freshFolder("geometry-read");
+  std::filesystem::create_directories(dir / "geometry");
+  writeText(dir / "geometry" / "crbm.ini", kFourMarkers);
+  writeText(dir / "bad.ini", "[geometry]\ncount=3\nid=5\n[fiducial0]\nx=1\ny=abc\nz=0\n");
+  writeText(dir / "studio.json", json{{"format", "pamc-studio/1"},
+                                      {"body_geometry",
+                                       {{"crbm", "geometry/crbm.ini"}, {"gripper", "bad.ini"}, {"wand", "missing.ini"}}}}
+                                     .dump());
+  const BodyGeometries g = readBodyGeometries(readStudioConfig(dir / "studio.json"));
+  ASSERT_EQ(g.bodies.size(), 1u);
+  const MarkerGeometry& crbm = g.bodies.at("crbm");
+  EXPECT_EQ(crbm.id, 1100);
+  ASSERT_EQ(crbm.fiducials_mm.size(), 4u);
+  EXPECT_EQ(crbm.fiducials_mm[1], Eigen::Vector3d(50.5, 0, 0));
+  EXPECT_EQ(crbm.fiducials_mm[3], Eigen::Vector3d(-20, -30, 5));
+  ASSERT_EQ(g.errors.size(), 2u);  // in body name order: gripper, wand
+  EXPECT_EQ(g.errors[0].rfind("body_geometry.gripper: " + (dir / "bad.ini").string() + ": ", 0), 0u) << g.errors[0];
+  EXPECT_NE(g.errors[0].find("line 6"), std::string::npos) << g.errors[0];
+  EXPECT_EQ(g.errors[1], "body_geometry.wand: " + (dir / "missing.ini").string() + ": cannot open the geometry file");
+  std::filesystem::remove_all(dir);
 }

@@ -5,14 +5,17 @@
 // default. Units are in the key names (mm, deg, ms).
 
 #include "pamc/core/Geometry.h"
+#include "pamc/core/bodies/MarkerGeometry.h"
 #include "pamc/core/teleop/SafetyLimits.h"
 #include "pamc/core/teleop/TeleopMapping.h"
 
 #include <nlohmann/json_fwd.hpp>
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace pamc::core {
 
@@ -40,11 +43,31 @@ struct StudioConfig {
   PoseTolerance robot_pose_tolerance{2.0, 0.5};
   // One standard deviation of the machined CRBM mount's error (crbm_tolerance), when known.
   std::optional<PoseTolerance> crbm_tolerance;
+  // body_geometry: tracker body name (any body, not only the three above) -> the path of its
+  // marker geometry INI, as written in the file (relative paths resolve against `folder`). The 3D
+  // view draws those bodies with the INI's markers.
+  std::map<std::string, std::string> body_geometry;
+  // The folder of the file the configuration was read from (readStudioConfig); not written.
+  // Empty: relative body_geometry paths resolve against the working directory.
+  std::filesystem::path folder;
 };
 
 StudioConfig studioConfigFromJson(const nlohmann::json& doc, const std::string& source);
 nlohmann::json studioConfigToJson(const StudioConfig& config);
 StudioConfig readStudioConfig(const std::filesystem::path& path);
 void writeStudioConfig(const std::filesystem::path& path, const StudioConfig& config);
+
+// Where the geometry INI of a body_geometry entry is: the path as written, against config.folder
+// when relative.
+std::filesystem::path bodyGeometryPath(const StudioConfig& config, const std::string& path);
+
+// The marker layouts body_geometry names, read from their INI files. A file that is missing or
+// bad leaves its body out and adds an error naming the key and the file
+// ("body_geometry.crbm: crbm.ini: line 3: ..."), so a caller can show it and go on.
+struct BodyGeometries {
+  std::map<std::string, MarkerGeometry> bodies;
+  std::vector<std::string> errors;
+};
+BodyGeometries readBodyGeometries(const StudioConfig& config);
 
 }  // namespace pamc::core
