@@ -156,8 +156,7 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
   const std::string top = expectFormat(doc, kStudioFormat, source);
   rejectUnknownKeys(doc,
                     {"format", "robot_model", "bodies", "crbm_in_flange", "camera_in_flange", "drift_watch", "teleop",
-                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance",
-                     "body_geometry"},
+                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance", "body_geometry"},
                     top);
   StudioConfig config;
   if (const auto it = doc.find("robot_model"); it != doc.end()) {

@@ -6,6 +6,7 @@
 #include "pamc/ui/SceneStyle.h"
 
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
 
 #include "UiTestSupport.h"
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <string>
 
@@ -303,6 +305,58 @@ TEST(SceneModelUpdater, FeedsTheArmTheTrackerAndTheFlangeFromTheSimulatedStudio)
   feed.devicesChanged();
   EXPECT_TRUE(model.robotLinks().empty());
   EXPECT_FALSE(model.frame("F"));
+}
+
+// body_geometry: a configured body is drawn with its geometry INI's markers (in its own frame),
+// replacing the layout it had; one whose INI is bad is drawn without markers, the error naming
+// the key and the file.
+TEST(SceneModelUpdater, DrawsAConfiguredBodyWithItsGeometryIniMarkers) {
+  QTemporaryDir dir;
+  ASSERT_TRUE(dir.isValid());
+  const std::filesystem::path folder = dir.path().toStdString();
+  std::ofstream(folder / "crbm.ini") << "[geometry]\ncount=3\nid=7\n"
+                                        "[fiducial0]\nx=0\ny=0\nz=0\n"
+                                        "[fiducial1]\nx=45.5\ny=0\nz=1\n"
+                                        "[fiducial2]\nx=0\ny=-30\nz=2\n";
+  std::ofstream(folder / "gripper.ini") << "[geometry]\ncount=3\nid=8\n";  // no fiducial sections
+  core::StudioConfig written;
+  written.body_geometry = {{"crbm", "crbm.ini"}, {"gripper", "gripper.ini"}};
+  core::writeStudioConfig(folder / "studio.json", written);
+  const core::StudioConfig config = core::readStudioConfig(folder / "studio.json");
+
+  DeviceSession session;
+  QString error;
+  ASSERT_TRUE(session.connectTracker(QStringLiteral("sim://"), &error)) << error.toStdString();
+  SceneModel model;
+  TrackedBody example;
+  example.markers_mm = {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(2, 2, 2), Eigen::Vector3d(3, 3, 9), Eigen::Vector3d(4, 0, 0)};
+  model.setTrackedBody("crbm", example);
+  model.setTrackedBody("gripper", example);
+  SceneModelUpdater feed(&session, &model);
+  feed.setConfig(config);
+  const std::vector<Eigen::Vector3d> expected{{0, 0, 0}, {45.5, 0, 1}, {0, -30, 2}};
+  // At once for the bodies already drawn (an example scene's)...
+  EXPECT_EQ(model.trackedBodies().at("crbm").markers_mm, expected);
+  EXPECT_TRUE(model.trackedBodies().at("gripper").markers_mm.empty());
+  ASSERT_EQ(feed.bodyGeometryErrors().size(), 1u);
+  EXPECT_EQ(feed.bodyGeometryErrors()[0].rfind("body_geometry.gripper: " + (folder / "gripper.ini").string() + ": ", 0), 0u)
+      << feed.bodyGeometryErrors()[0];
+
+  // ...and for the tracker's bodies once live data replaces them (the CRBM new to the scene).
+  model.removeTrackedBody("crbm");
+  ASSERT_TRUE(QTest::qWaitFor(
+      [&] { return feed.liveBodies() && model.trackedBodies().count("crbm") && model.trackedBodies().at("crbm").visible; }, 10000))
+      << "the feed did not deliver the tracker's bodies";
+  EXPECT_EQ(model.trackedBodies().at("crbm").markers_mm, expected);
+  ASSERT_TRUE(model.trackedBodies().count("gripper"));
+  EXPECT_TRUE(model.trackedBodies().at("gripper").markers_mm.empty());
+  // A body the configuration does not name keeps what it had (the tracker's reference: none here).
+  ASSERT_TRUE(model.trackedBodies().count("reference"));
+  EXPECT_TRUE(model.trackedBodies().at("reference").markers_mm.empty());
+  // The markers are drawn where the body is: in W through the body's pose.
+  const std::vector<Eigen::Vector3d> points = model.pointsInWorld(false);
+  const Eigen::Vector3d tip = model.trackedBodies().at("crbm").X_WBody * expected[1];
+  EXPECT_TRUE(std::any_of(points.begin(), points.end(), [&](const Eigen::Vector3d& p) { return p.isApprox(tip, 1e-9); }));
 }
 
 TEST(SceneStyle, StudioDefaultsLabelTheProjectFramesAndDefaultOthersToTheirName) {

@@ -40,6 +40,31 @@ void SceneModelUpdater::setConfig(const core::StudioConfig& config) {
     model_->setCameraBody(std::nullopt);
   }
   model_->setTrackerBody(TrackerBody::fusionTrack500());
+  // The bodies' marker layouts from their geometry INIs; a body whose INI cannot be read is drawn
+  // without markers rather than with a layout that is not its own.
+  configuredMarkers_.clear();
+  core::BodyGeometries geometries = core::readBodyGeometries(config_);
+  geometryErrors_ = std::move(geometries.errors);
+  for (const auto& error : geometryErrors_) std::fprintf(stderr, "pamc-studio: body markers not drawn: %s\n", error.c_str());
+  for (const auto& entry : config_.body_geometry) {
+    const std::string& name = entry.first;
+    const auto it = geometries.bodies.find(name);
+    configuredMarkers_[name] = it != geometries.bodies.end() ? it->second.fiducials_mm : std::vector<Eigen::Vector3d>{};
+  }
+  applyConfiguredMarkers();
+}
+
+void SceneModelUpdater::applyConfiguredMarkers() {
+  for (const auto& [name, markers] : configuredMarkers_)
+    if (const auto it = model_->trackedBodies().find(name); it != model_->trackedBodies().end()) {
+      TrackedBody body = it->second;
+      body.markers_mm = markers;
+      model_->setTrackedBody(name, std::move(body));
+    }
+}
+
+void SceneModelUpdater::configureMarkers(const std::string& name, TrackedBody& body) const {
+  if (const auto it = configuredMarkers_.find(name); it != configuredMarkers_.end()) body.markers_mm = it->second;
 }
 
 void SceneModelUpdater::setCollisionModel(const core::CollisionModel* collision) {
@@ -98,6 +123,7 @@ void SceneModelUpdater::updateTracker(std::optional<core::Pose>& X_WTc) {
     TrackedBody body = it != model.trackedBodies().end() ? it->second : TrackedBody{};
     body.X_WBody = *X_WBody;
     body.visible = true;
+    configureMarkers(name, body);
     model.setTrackedBody(name, std::move(body));
     if (name == config_.gripper_body) model.setFrame("C", *X_WBody);
     if (name == config_.crbm_body) X_WTc = *X_WBody;

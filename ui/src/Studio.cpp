@@ -271,6 +271,7 @@ void Studio::start() {
   try {
     const DemoSceneInfo demo = loadDemoScene(*window_->sceneModel(), config_);
     window_->setSceneDescription(tr("%1; robot model %2").arg(demo.description, demo.robotModel));
+    sceneFeed_->applyConfiguredMarkers();  // the configuration's marker layouts over the example's
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pamc-studio: %s\n", e.what());
     window_->setSceneDescription(tr("Example scene not loaded: %1").arg(QString::fromUtf8(e.what())));
@@ -359,6 +360,9 @@ void Studio::setConfig(const core::StudioConfig& config) {
   if (teleopPanel_->loopRunning()) teleopPanel_->disarm();
   config_ = config;
   sceneFeed_->setConfig(config_);
+  if (const auto& errors = sceneFeed_->bodyGeometryErrors(); !errors.empty())
+    window_->statusBar()->showMessage(
+        tr("Body drawn without markers: %1").arg(QString::fromStdString(errors.front())), 15000);
   rebuildCollisionModel();
   updateScene();
 }
@@ -432,6 +436,7 @@ void Studio::editConfig() {
         throw core::InputError(source + ": not valid JSON: " + e.what());
       }
       core::StudioConfig config = core::studioConfigFromJson(doc, source);
+      config.folder = config_.folder;  // body_geometry paths stay relative to the opened file
       if (!core::robotModelByName(config.robot_model))
         throw core::InputError(source + ": robot_model: unknown model \"" + config.robot_model + "\"");
       setConfig(config);

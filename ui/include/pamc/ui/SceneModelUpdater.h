@@ -4,7 +4,8 @@
 // state (joint frames by forward kinematics, the link capsules of the collision model, the
 // flange F, the camera T and the CRBM Tc; the smallest clearance while the arm moves) and the
 // commanded joints of teleoperation (the ghost). The configuration's parts (workspace, keep-out
-// boxes, floor, camera body, tracker body) are set with setConfig().
+// boxes, floor, camera body, tracker body) are set with setConfig(), which also reads the
+// marker layouts of body_geometry: those bodies are drawn with their INI's markers.
 //
 // Why it exists: the studio fed the scene from a handler that looked the robot model up by name
 // (building a SerialChain) on every update and rebuilt the arm's drawing for every state. Here
@@ -25,12 +26,16 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
+#include <string>
+#include <vector>
 
 namespace pamc::ui {
 
 class DeviceSession;
 class SceneModel;
+struct TrackedBody;
 
 class SceneModelUpdater : public QObject {
   Q_OBJECT
@@ -41,8 +46,16 @@ class SceneModelUpdater : public QObject {
   SceneModelUpdater(DeviceSession* session, SceneModel* model, QObject* parent = nullptr);
 
   // Caches the robot model (robotModelByName once, not per update) and sets the configuration's
-  // parts of the scene. Redraws the robot at its next state.
+  // parts of the scene. Redraws the robot at its next state. Reads the geometry INIs of
+  // body_geometry: a configured body is drawn with its INI's markers (replacing any other
+  // layout); one whose INI is missing or bad is drawn without markers, its error in
+  // bodyGeometryErrors().
   void setConfig(const core::StudioConfig& config);
+  // Gives the bodies already in the model the configured markers (after an example scene was
+  // loaded; setConfig and the tracker feed do it themselves).
+  void applyConfiguredMarkers();
+  // Why body_geometry entries of the last configuration were not read (key and file named).
+  const std::vector<std::string>& bodyGeometryErrors() const { return geometryErrors_; }
   const std::optional<core::SerialChain>& chain() const { return chain_; }
   // The collision model the drawn links and the clearance come from (not owned; nullptr: links
   // between the joint origins, no clearance). Redraws the robot at its next state.
@@ -74,6 +87,8 @@ class SceneModelUpdater : public QObject {
   void tick();
   void updateTracker(std::optional<core::Pose>& X_WTc);
   void updateRobot(std::optional<core::Pose>& X_WTc);
+  // A body's markers as the configuration wants them drawn (unchanged for a body it does not name).
+  void configureMarkers(const std::string& name, TrackedBody& body) const;
 
   DeviceSession* session_;
   SceneModel* model_;
@@ -82,6 +97,8 @@ class SceneModelUpdater : public QObject {
   std::optional<core::SerialChain> chain_;
   const core::CollisionModel* collision_ = nullptr;
   std::function<bool()> teleopDriving_;
+  std::map<std::string, std::vector<Eigen::Vector3d>> configuredMarkers_;  // body_geometry's layouts (empty: unreadable)
+  std::vector<std::string> geometryErrors_;
 
   std::uint64_t fedSequence_ = 0;   // the tracker frame last fed
   double fedStateTime_ = -1.0;      // the robot state last fed
