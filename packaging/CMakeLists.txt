@@ -60,7 +60,7 @@ else()
   # VTK modules; all of them are in libvtk9.1).
   string(CONCAT CPACK_DEBIAN_PACKAGE_DEPENDS
          "libc6, libstdc++6, libgcc-s1, libqt6core6, libqt6network6, libqt6gui6, libqt6widgets6, "
-         "libqt6opengl6, libqt6openglwidgets6, libqt6charts6, libvtk9.1, libfcl0.7, libccd2, ${pamc_runtime_gl}")
+         "libqt6opengl6, libqt6openglwidgets6, libqt6charts6, libvtk9.1, libfcl0.7, libccd2, liburdfdom-model3.0, libconsole-bridge1.0, ${pamc_runtime_gl}")
 endif()
 
 include(CPack)

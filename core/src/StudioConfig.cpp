@@ -156,7 +156,8 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
   const std::string top = expectFormat(doc, kStudioFormat, source);
   rejectUnknownKeys(doc,
                     {"format", "robot_model", "bodies", "crbm_in_flange", "camera_in_flange", "drift_watch", "teleop",
-                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance"},
+                     "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance",
+                     "robot_urdf"},
                     top);
   StudioConfig config;
   if (const auto it = doc.find("robot_model"); it != doc.end()) {
@@ -209,6 +210,11 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
                                                     kRobotPoseMaxMm, kRobotPoseMinDeg, kRobotPoseMaxDeg);
   if (const auto it = doc.find("crbm_tolerance"); it != doc.end())
     config.crbm_tolerance = toleranceFromJson(*it, child(top, "crbm_tolerance"), 0.0, kCrbmMaxMm, 0.0, kCrbmMaxDeg);
+  if (const auto it = doc.find("robot_urdf"); it != doc.end()) {
+    const std::string path = text(*it, child(top, "robot_urdf"));
+    if (path.empty()) reject(child(top, "robot_urdf"), "empty path");
+    config.robot_urdf = path;
+  }
   return config;
 }
 
@@ -239,6 +245,7 @@ json studioConfigToJson(const StudioConfig& config) {
       {"robot_tool_in_flange", poseToJson(config.X_F_tool)},
       {"robot_pose_tolerance", toleranceJson(config.robot_pose_tolerance)},
   };
+  if (config.robot_urdf) doc["robot_urdf"] = config.robot_urdf->string();
   if (config.crbm_tolerance) doc["crbm_tolerance"] = toleranceJson(*config.crbm_tolerance);
   if (config.drift_body) {
     json watch = {{"body", *config.drift_body}};
@@ -251,7 +258,10 @@ json studioConfigToJson(const StudioConfig& config) {
 }
 
 StudioConfig readStudioConfig(const std::filesystem::path& path) {
-  return studioConfigFromJson(readJsonFile(path), path.string());
+  StudioConfig config = studioConfigFromJson(readJsonFile(path), path.string());
+  if (config.robot_urdf && config.robot_urdf->is_relative())
+    config.robot_urdf = (path.parent_path() / *config.robot_urdf).lexically_normal();
+  return config;
 }
 
 void writeStudioConfig(const std::filesystem::path& path, const StudioConfig& config) {

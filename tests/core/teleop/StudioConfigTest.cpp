@@ -227,3 +227,35 @@ TEST(StudioConfig, BadAdditionsAreRejectedWithTheKeyAndValue) {
     EXPECT_EQ(message.rfind(expected, 0), 0u) << "got \"" << message << "\" for " << doc.dump();
   }
 }
+
+TEST(StudioConfig, RobotUrdfRoundTripsAndResolvesAgainstTheFilesFolder) {
+  // Absent: no URDF, and none written.
+  EXPECT_FALSE(studioConfigFromJson(json{{"format", "pamc-studio/1"}}, "studio.json").robot_urdf.has_value());
+  EXPECT_FALSE(studioConfigToJson(StudioConfig{}).contains("robot_urdf"));
+  // As written through JSON.
+  const StudioConfig parsed =
+      studioConfigFromJson(json{{"format", "pamc-studio/1"}, {"robot_urdf", "arm/rm65.urdf"}}, "studio.json");
+  ASSERT_TRUE(parsed.robot_urdf.has_value());
+  EXPECT_EQ(parsed.robot_urdf->string(), "arm/rm65.urdf");
+  EXPECT_EQ(studioConfigToJson(parsed).at("robot_urdf"), "arm/rm65.urdf");
+  // Through a file: a relative path is taken from the file's folder, an absolute one as given.
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("pamc-studio-urdf-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(folder);
+  StudioConfig config;
+  config.robot_urdf = "arm/../arm/rm65.urdf";
+  writeStudioConfig(folder / "studio.json", config);
+  EXPECT_EQ(readStudioConfig(folder / "studio.json").robot_urdf, (folder / "arm/rm65.urdf").lexically_normal());
+  config.robot_urdf = "/opt/robots/rm65.urdf";
+  writeStudioConfig(folder / "studio.json", config);
+  EXPECT_EQ(readStudioConfig(folder / "studio.json").robot_urdf, std::filesystem::path("/opt/robots/rm65.urdf"));
+  std::filesystem::remove_all(folder);
+}
+
+TEST(StudioConfig, BadRobotUrdfIsRejectedWithTheKeyAndValue) {
+  EXPECT_EQ(rejection(json{{"format", "pamc-studio/1"}, {"robot_urdf", ""}}), "studio.json: robot_urdf: empty path");
+  EXPECT_EQ(rejection(json{{"format", "pamc-studio/1"}, {"robot_urdf", 5}}),
+            "studio.json: robot_urdf: expected a string, got 5");
+  EXPECT_EQ(rejection(json{{"format", "pamc-studio/1"}, {"robot_urdfs", "a.urdf"}}),
+            "studio.json: robot_urdfs: unknown key");
+}

@@ -40,6 +40,10 @@ struct StudioConfig {
   PoseTolerance robot_pose_tolerance{2.0, 0.5};
   // One standard deviation of the machined CRBM mount's error (crbm_tolerance), when known.
   std::optional<PoseTolerance> crbm_tolerance;
+  // A URDF the 3D view draws the arm from (robot_urdf), when given. readStudioConfig resolves a
+  // relative path against the configuration file's folder; studioConfigFromJson keeps it as
+  // written.
+  std::optional<std::filesystem::path> robot_urdf;
 };
 
 StudioConfig studioConfigFromJson(const nlohmann::json& doc, const std::string& source);
