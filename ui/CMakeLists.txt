@@ -17,6 +17,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   RenderingFreeType
   RenderingUI
   InteractionStyle
+  IOGeometry
 )
 
 # Calibration solves and pose planning run on QtConcurrent's pool (qt6-base-dev ships it).

@@ -30,6 +30,7 @@ add_executable(pamc-ui-render-tests
   PlannedPosesRenderTest.cpp
   StudioScreenshotTest.cpp)
 target_link_libraries(pamc-ui-render-tests PRIVATE pamc::ui Qt6::Test GTest::gtest pamc_warnings)
+target_include_directories(pamc-ui-render-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(pamc-ui-render-tests PRIVATE PAMC_STUDIO_EXE="$<TARGET_FILE:pamc-studio>")
 add_dependencies(pamc-ui-render-tests pamc-studio)
 
@@ -47,3 +48,9 @@ set_tests_properties(ui.render ui.studio-screenshot PROPERTIES
 pamc_add_test(pamc-comparison-ui-tests ui
   SOURCES OffscreenTestMain.cpp ComparisonPanelTest.cpp
   LIBS pamc::ui Qt6::Test)
+
+# The arm from robot_urdf: the feed's URDF visuals and its fallbacks, offscreen.
+pamc_add_test(pamc-urdf-ui-tests ui
+  SOURCES OffscreenTestMain.cpp UrdfSceneTest.cpp
+  LIBS pamc::ui Qt6::Test)
+target_include_directories(pamc-urdf-ui-tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -12,6 +12,11 @@
 
 #include <gtest/gtest.h>
 
+#include "UrdfFixtures.h"
+
+#include <filesystem>
+#include <unistd.h>
+
 #include <cmath>
 
 namespace pamc::ui {
@@ -224,6 +229,41 @@ TEST_F(SceneRender, TheArmIsShadedSolidsOfItsLinksRadii) {
   render();
   EXPECT_TRUE(colourNear(image_, at(0, 125, 320), background_, 1, 4)) << "the arm is still drawn at its old place";
   EXPECT_TRUE(anyPixelNear(image_, at(0, -125, 320), 0, lit));
+}
+
+TEST_F(SceneRender, TheArmFromUrdfVisualsReplacesTheProceduralLinks) {
+  // A 100 mm tetrahedron as an ASCII STL (0.01 mesh units, scale 10: 0.1 m).
+  const std::filesystem::path stl =
+      std::filesystem::temp_directory_path() / ("pamc-render-urdf-" + std::to_string(::getpid()) + ".stl");
+  test::writeText(stl, test::tinyAsciiStl());
+  const auto cleanup = qScopeGuard([&] { std::filesystem::remove(stl); });
+  model_.setRobotJointFrames({core::Pose::Identity(), translation(0, 0, 300), translation(0, 250, 300)});
+  devices::UrdfVisual box;
+  box.link = "column";
+  box.kind = devices::UrdfVisual::Kind::Box;
+  box.size_mm = {60, 60, 300};
+  devices::UrdfVisual mesh;
+  mesh.link = "arm";
+  mesh.kind = devices::UrdfVisual::Kind::Mesh;
+  mesh.mesh = stl;
+  mesh.mesh_scale = Eigen::Vector3d::Constant(10.0);
+  model_.setRobotVisuals({{box, translation(0, 0, 150)}, {mesh, translation(0, 200, 300)}});
+  model_.setFrame("lo", translation(0, -300, -100));  // room around the arm
+  model_.setFrame("hi", translation(0, 400, 450));
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  auto lit = [&](const QColor& c) { return !close(c, background_, 10); };
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 20, 150), 0, lit)) << "no box";
+  EXPECT_TRUE(colourNear(image_, at(0, 45, 150), background_, 1, 4)) << "the box is wider than 60 mm";
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 225, 325), 0, lit)) << "no STL mesh";
+  EXPECT_TRUE(colourNear(image_, at(0, 290, 390), background_, 1, 4)) << "the mesh is larger than its scale";
+  EXPECT_TRUE(colourNear(image_, at(0, 125, 300), background_, 1, 4)) << "the procedural link is drawn too";
+
+  // Without visuals, the procedural link between the joint origins again.
+  model_.setRobotVisuals({});
+  render();
+  EXPECT_TRUE(anyPixelNear(image_, at(0, 125, 300), 1, lit)) << "no procedural link";
+  EXPECT_TRUE(colourNear(image_, at(0, 225, 325), background_, 1, 4)) << "the mesh is still drawn";
 }
 
 TEST_F(SceneRender, FloorGridUnderTheBase) {

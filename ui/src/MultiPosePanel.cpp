@@ -334,7 +334,9 @@ bool MultiPosePanel::planPoses() {
   updateButtons();
   // The planner keeps every posture, and every straight move between them from where the robot
   // stands, clear of the collision model (devices::planCapturePoses, as `pamc-cli capture`).
-  planWatcher_->setFuture(QtConcurrent::run([chain = *chain, request, config, q_now = toJoints(state->joints_rad)] {
+  // (Moved in, not copied: GCC 12 warns a copied optional<JointVector> may be uninitialized.)
+  planWatcher_->setFuture(QtConcurrent::run([chain = *chain, request = std::move(request), config,
+                                             q_now = toJoints(state->joints_rad)] {
     PlanOutcome outcome;
     try {
       outcome.plan = devices::planCapturePoses(chain, config, request, q_now);

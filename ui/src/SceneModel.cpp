@@ -97,9 +97,10 @@ void SceneModel::setRobotJointFrames(std::vector<core::Pose> X_BJ) {
 }
 
 void SceneModel::clearRobot() {
-  if (robotJointFrames_.empty() && robotLinks_.empty()) return;
+  if (robotJointFrames_.empty() && robotLinks_.empty() && robotVisuals_.empty()) return;
   robotJointFrames_.clear();
   robotLinks_.clear();
+  robotVisuals_.clear();
   emit changed(ScenePart::Robot);
 }
 
@@ -111,6 +112,15 @@ void SceneModel::setRobotLinks(std::vector<core::Capsule> links_B) {
       throw std::invalid_argument(what + ": radius " + std::to_string(link.radius_mm) + " mm is not positive");
   }
   robotLinks_ = std::move(links_B);
+  emit changed(ScenePart::Robot);
+}
+
+void SceneModel::setRobotVisuals(std::vector<RobotVisual> visuals_B) {
+  for (const RobotVisual& v : visuals_B)
+    if (!v.X_BVisual.matrix().allFinite())
+      throw std::invalid_argument("robot visual of link \"" + v.visual.link + "\": non-finite pose");
+  if (visuals_B.empty() && robotVisuals_.empty()) return;
+  robotVisuals_ = std::move(visuals_B);
   emit changed(ScenePart::Robot);
 }
 
@@ -246,6 +256,7 @@ std::vector<Eigen::Vector3d> SceneModel::pointsInWorld(bool includeWorkspace) co
     points.push_back(X_WB * link.a_mm);
     points.push_back(X_WB * link.b_mm);
   }
+  for (const RobotVisual& v : robotVisuals_) points.push_back(X_WB * v.X_BVisual.translation());
   const auto boxCorners = [&points](const core::Pose& X_WBox, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
     for (int corner = 0; corner < 8; ++corner)
       points.push_back(X_WBox * Eigen::Vector3d((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),

@@ -1,11 +1,13 @@
 #include "pamc/ui/SceneModelUpdater.h"
 
+#include "pamc/core/Errors.h"
 #include "pamc/devices/Robot.h"
 #include "pamc/devices/Tracker.h"
 #include "pamc/ui/DeviceSession.h"
 #include "pamc/ui/SceneModel.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,7 @@ void SceneModelUpdater::setConfig(const core::StudioConfig& config) {
   config_ = config;
   chain_ = core::robotModelByName(config_.robot_model);
   drawnJoints_.resize(0);  // redraw with the new model and mounts
+  loadUrdf();
   model_->setWorkspaceBox(WorkspaceBox{config_.safety.workspace_min_mm, config_.safety.workspace_max_mm});
   model_->setKeepOutBoxes(config_.safety.keep_out);
   model_->setFloor(config_.safety.floor_z_mm);
@@ -40,6 +43,38 @@ void SceneModelUpdater::setConfig(const core::StudioConfig& config) {
     model_->setCameraBody(std::nullopt);
   }
   model_->setTrackerBody(TrackerBody::fusionTrack500());
+}
+
+void SceneModelUpdater::loadUrdf() {
+  urdf_.reset();
+  robotGeometryMessage_.clear();
+  model_->setRobotVisuals({});
+  if (!config_.robot_urdf || !chain_) return;
+  try {
+    devices::UrdfArm arm = devices::UrdfArm::load(*config_.robot_urdf);
+    std::vector<std::string> unreadable;
+    for (const devices::UrdfVisual& v : arm.visuals()) {
+      if (v.kind != devices::UrdfVisual::Kind::Mesh) continue;
+      if (!devices::urdfMeshSupported(v.mesh))
+        unreadable.push_back(v.mesh.string() + " (" + v.mesh.extension().string() + " meshes are not supported, only STL)");
+      else if (!std::filesystem::is_regular_file(v.mesh))
+        unreadable.push_back(v.mesh.string() + " (no such file)");
+    }
+    if (!unreadable.empty()) {
+      std::string list;
+      for (const std::string& u : unreadable) list += (list.empty() ? "" : ", ") + u;
+      throw core::InputError(arm.file().string() + ": link mesh not drawn: " + list);
+    }
+    const auto warning = devices::urdfMismatch(arm, *chain_);  // throws on a joint count mismatch
+    urdf_ = std::move(arm);
+    if (warning) robotGeometryMessage_ = QString::fromStdString(*warning);
+  } catch (const std::exception& e) {
+    robotGeometryMessage_ = QString::fromUtf8(e.what()) + QStringLiteral("; the procedural arm is drawn");
+  }
+  if (!robotGeometryMessage_.isEmpty()) {
+    std::fprintf(stderr, "pamc-studio: %s\n", robotGeometryMessage_.toUtf8().constData());
+    emit robotGeometryProblem(robotGeometryMessage_);
+  }
 }
 
 void SceneModelUpdater::setCollisionModel(const core::CollisionModel* collision) {
@@ -127,6 +162,13 @@ void SceneModelUpdater::updateRobot(std::optional<core::Pose>& X_WTc) {
     for (const core::Pose& X_BLink : chain_->linkFrames(q)) X_BJ.push_back(X_BLink);
     model.setRobotJointFrames(std::move(X_BJ));
     model.setRobotLinks(collision_ ? collision_->linkCapsules(q) : std::vector<core::Capsule>{});
+    if (urdf_) {
+      const std::vector<core::Pose> X_BVisual = urdf_->visualPoses(q);
+      std::vector<RobotVisual> visuals;
+      visuals.reserve(X_BVisual.size());
+      for (std::size_t i = 0; i < X_BVisual.size(); ++i) visuals.push_back({urdf_->visuals()[i], X_BVisual[i]});
+      model.setRobotVisuals(std::move(visuals));
+    }
     const core::Pose X_WF = model.X_WB() * drawnX_BF_;
     model.setFrame("F", X_WF);
     model.setFrame("T", X_WF * config_.X_FT);

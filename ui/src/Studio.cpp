@@ -129,6 +129,9 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   createFileActions();
   // The scene is fed by its own steady timer (SceneModelUpdater), not by the session's poll.
   sceneFeed_ = new SceneModelUpdater(session_, window_->sceneModel(), this);
+  // A robot_urdf that cannot be drawn (or strays from the model) is said, never fatal.
+  connect(sceneFeed_, &SceneModelUpdater::robotGeometryProblem, this,
+          [this](const QString& message) { window_->statusBar()->showMessage(tr("3D view: %1").arg(message), 30000); });
   sceneFeed_->setConfig(config_);
   sceneFeed_->setTeleopDriving([this] {
     const core::TeleopState teleop = teleopPanel_->status().state;

@@ -17,6 +17,7 @@
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkSTLReader.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
 #include <vtkTextProperty.h>
@@ -320,6 +321,65 @@ struct LinkActor {
   double length_mm = -1.0, radius_mm = -1.0;
 };
 
+// One visual of the arm's URDF: geometry built when its shape (kind, size, mesh) changes.
+struct VisualActor {
+  Ptr<vtkActor> actor;  // null: a mesh that did not read (said once on stderr)
+  std::string key;
+  core::Pose X_GeometryShape = core::Pose::Identity();  // cylinder: y -> z
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();      // mesh: its units to mm
+};
+
+std::string visualKey(const devices::UrdfVisual& v) {
+  char size[160];
+  std::snprintf(size, sizeof size, "%d %.6g %.6g %.6g %.6g %.6g %.6g ", static_cast<int>(v.kind), v.size_mm.x(),
+                v.size_mm.y(), v.size_mm.z(), v.mesh_scale.x(), v.mesh_scale.y(), v.mesh_scale.z());
+  return size + v.mesh.string();
+}
+
+// The solid of one URDF visual about its own origin, or null for a mesh VTK could not read.
+Ptr<vtkActor> visualActor(const devices::UrdfVisual& v, core::Pose& X_Shape, Eigen::Vector3d& scale) {
+  X_Shape = core::Pose::Identity();
+  scale = Eigen::Vector3d::Ones();
+  using Kind = devices::UrdfVisual::Kind;
+  switch (v.kind) {
+    case Kind::Box: {
+      auto box = Ptr<vtkCubeSource>::New();
+      box->SetXLength(v.size_mm.x());
+      box->SetYLength(v.size_mm.y());
+      box->SetZLength(v.size_mm.z());
+      box->Update();
+      return actorFor(box->GetOutput());
+    }
+    case Kind::Cylinder:
+      X_Shape = yToZ();
+      return cylinderActor(v.size_mm.x(), v.size_mm.z());
+    case Kind::Sphere: {
+      auto sphere = Ptr<vtkSphereSource>::New();
+      sphere->SetRadius(v.size_mm.x());
+      sphere->SetThetaResolution(32);
+      sphere->SetPhiResolution(16);
+      sphere->Update();
+      return actorFor(sphere->GetOutput());
+    }
+    case Kind::Mesh: {
+      auto reader = Ptr<vtkSTLReader>::New();
+      reader->SetFileName(v.mesh.string().c_str());
+      reader->Update();
+      vtkPolyData* mesh = reader->GetOutput();
+      if (reader->GetErrorCode() != 0 || !mesh || mesh->GetNumberOfPoints() == 0) {
+        std::fprintf(stderr, "pamc-studio: link %s: STL mesh %s not read, not drawn\n", v.link.c_str(),
+                     v.mesh.string().c_str());
+        return nullptr;
+      }
+      auto poly = Ptr<vtkPolyData>::New();
+      poly->ShallowCopy(mesh);
+      scale = v.mesh_scale * 1000.0;  // mesh units x scale = m
+      return actorFor(poly);
+    }
+  }
+  return nullptr;
+}
+
 // A joint housing about a joint axis (or the flange's disc), likewise re-posed only.
 struct JointActor {
   Ptr<vtkActor> actor;
@@ -344,6 +404,7 @@ struct VtkSceneRenderer::Impl {
   std::map<std::string, FrameActors> frames;
   std::map<std::string, BodyActors> bodies;
   std::vector<LinkActor> links;
+  std::vector<VisualActor> visuals;
   std::vector<JointActor> jointHousings;
   std::vector<Ptr<vtkProp>> floor;
   RiderActors camera{"T"}, tracker{SceneModel::kTrackerFrame};
@@ -362,6 +423,7 @@ struct VtkSceneRenderer::Impl {
   }
   void syncFrames(const SceneModel& model);
   void syncRobot(const SceneModel& model);
+  void syncVisuals(const SceneModel& model);
   void syncBodies(const SceneModel& model);
   void syncWorkspace(const SceneModel& model);
   void syncGhost(const SceneModel& model);
@@ -486,10 +548,12 @@ void VtkSceneRenderer::Impl::syncFrames(const SceneModel& model) {
 // frame), the flange as a disc. Geometry is built when a link's size changes; a new posture only
 // moves the actors, which is what keeps a robot streaming at 100 Hz cheap to draw.
 void VtkSceneRenderer::Impl::syncRobot(const SceneModel& model) {
+  syncVisuals(model);
   const auto& joints = model.robotJointFrames();
   std::vector<core::Capsule> capsules = model.robotLinks();
-  if (!style.robotVisible || joints.empty()) capsules.clear();
-  if (capsules.empty() && style.robotVisible) {
+  const bool fromUrdf = !model.robotVisuals().empty();
+  if (!style.robotVisible || joints.empty() || fromUrdf) capsules.clear();
+  if (capsules.empty() && style.robotVisible && !fromUrdf) {
     // Coincident origins (common with DH frames) would make degenerate links.
     std::vector<Eigen::Vector3d> origins;
     for (const auto& X_BJ : joints)
@@ -566,6 +630,46 @@ void VtkSceneRenderer::Impl::syncRobot(const SceneModel& model) {
     }
     setColour(housing.actor->GetProperty(), style.robotJointColor);
     housing.actor->SetUserMatrix(toVtk(X_WB * housings[j].first * yToZ()));
+  }
+}
+
+// The arm from its URDF's visuals (the model has them when robot_urdf loaded): a solid per
+// visual, built when its shape changes and re-posed with each posture, in the URDF's colour or
+// the robot's.
+void VtkSceneRenderer::Impl::syncVisuals(const SceneModel& model) {
+  const std::vector<RobotVisual>& wanted = style.robotVisible ? model.robotVisuals() : std::vector<RobotVisual>{};
+  while (visuals.size() > wanted.size()) {
+    remove(visuals.back().actor);
+    visuals.pop_back();
+  }
+  visuals.resize(wanted.size());
+  const core::Pose X_WB = model.X_WB();
+  for (std::size_t i = 0; i < wanted.size(); ++i) {
+    const devices::UrdfVisual& v = wanted[i].visual;
+    VisualActor& drawn = visuals[i];
+    const std::string key = visualKey(v);
+    if (drawn.key != key) {
+      remove(drawn.actor);
+      drawn.key = key;
+      drawn.actor = visualActor(v, drawn.X_GeometryShape, drawn.scale);
+      if (drawn.actor) {
+        drawn.actor->GetMapper()->ScalarVisibilityOff();
+        drawn.actor->GetProperty()->SetSpecular(0.35);
+        drawn.actor->GetProperty()->SetSpecularPower(30.0);
+        drawn.actor->GetProperty()->SetDiffuse(0.85);
+        drawn.actor->GetProperty()->SetAmbient(0.12);
+        renderer->AddActor(drawn.actor);
+      }
+    }
+    if (!drawn.actor) continue;
+    setColour(drawn.actor->GetProperty(),
+              v.rgba ? QColor::fromRgbF(static_cast<float>((*v.rgba)[0]), static_cast<float>((*v.rgba)[1]),
+                                        static_cast<float>((*v.rgba)[2]))
+                     : style.robotColor);
+    Ptr<vtkMatrix4x4> matrix = toVtk(X_WB * wanted[i].X_BVisual * drawn.X_GeometryShape);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) matrix->SetElement(r, c, matrix->GetElement(r, c) * drawn.scale[c]);
+    drawn.actor->SetUserMatrix(matrix);
   }
 }
 

@@ -18,6 +18,7 @@
 #include "pamc/core/Geometry.h"
 #include "pamc/core/safety/CollisionModel.h"
 #include "pamc/core/teleop/SafetyLimits.h"
+#include "pamc/devices/UrdfVisual.h"
 
 #include <QObject>
 
@@ -68,6 +69,12 @@ struct WorkspaceBox {
   Eigen::Vector3d max_B_mm = Eigen::Vector3d::Zero();
 };
 
+// One visual of the arm's URDF (robot_urdf) posed in the robot base B.
+struct RobotVisual {
+  devices::UrdfVisual visual;
+  core::Pose X_BVisual = core::Pose::Identity();
+};
+
 class SceneModel : public QObject {
   Q_OBJECT
 
@@ -97,6 +104,11 @@ class SceneModel : public QObject {
   // clears them too.
   void setRobotLinks(std::vector<core::Capsule> links_B);
   const std::vector<core::Capsule>& robotLinks() const { return robotLinks_; }
+  // The arm drawn from its URDF's visuals instead (meshes and primitives posed in B). Empty: the
+  // procedural links above. Throws std::invalid_argument naming the link on a non-finite pose.
+  // clearRobot() clears them too.
+  void setRobotVisuals(std::vector<RobotVisual> visuals_B);
+  const std::vector<RobotVisual>& robotVisuals() const { return robotVisuals_; }
 
   void setTrackedBody(const std::string& name, TrackedBody body);
   void setTrackedBodyVisible(const std::string& name, bool visible);  // no-op for unknown names
@@ -157,6 +169,7 @@ class SceneModel : public QObject {
   std::map<std::string, core::Pose> frames_;
   std::vector<core::Pose> robotJointFrames_;
   std::vector<core::Capsule> robotLinks_;
+  std::vector<RobotVisual> robotVisuals_;
   std::optional<double> floor_;
   std::optional<CameraBody> camera_;
   std::optional<TrackerBody> tracker_;

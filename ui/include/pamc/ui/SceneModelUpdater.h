@@ -20,6 +20,8 @@
 #include "pamc/core/kinematics/SerialChain.h"
 #include "pamc/core/safety/CollisionModel.h"
 
+#include "pamc/devices/UrdfArm.h"
+
 #include <QObject>
 #include <QTimer>
 
@@ -44,6 +46,13 @@ class SceneModelUpdater : public QObject {
   // parts of the scene. Redraws the robot at its next state.
   void setConfig(const core::StudioConfig& config);
   const std::optional<core::SerialChain>& chain() const { return chain_; }
+  // The configuration's robot_urdf, when it loaded and fits the model: the arm is drawn from its
+  // visuals. A URDF that does not load, whose revolute joints do not match the model's count, or
+  // that names a mesh the view cannot read (only STL) is not used: the procedural arm is drawn
+  // and robotGeometryMessage() says why. A URDF whose flange strays from the model's by more
+  // than a few mm is drawn with a warning there.
+  const std::optional<devices::UrdfArm>& urdf() const { return urdf_; }
+  const QString& robotGeometryMessage() const { return robotGeometryMessage_; }
   // The collision model the drawn links and the clearance come from (not owned; nullptr: links
   // between the joint origins, no clearance). Redraws the robot at its next state.
   void setCollisionModel(const core::CollisionModel* collision);
@@ -69,9 +78,12 @@ class SceneModelUpdater : public QObject {
   // Both devices have delivered for the first time (since the last reframe()): the example's
   // camera framing no longer fits.
   void liveSceneReady();
+  // setConfig() loaded the configuration's URDF with an error or a warning (the message).
+  void robotGeometryProblem(const QString& message);
 
  private:
   void tick();
+  void loadUrdf();
   void updateTracker(std::optional<core::Pose>& X_WTc);
   void updateRobot(std::optional<core::Pose>& X_WTc);
 
@@ -80,6 +92,8 @@ class SceneModelUpdater : public QObject {
   QTimer timer_;
   core::StudioConfig config_;
   std::optional<core::SerialChain> chain_;
+  std::optional<devices::UrdfArm> urdf_;
+  QString robotGeometryMessage_;
   const core::CollisionModel* collision_ = nullptr;
   std::function<bool()> teleopDriving_;
 
