@@ -192,7 +192,7 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
   rejectUnknownKeys(doc,
                     {"format", "robot_model", "bodies", "crbm_in_flange", "camera_in_flange", "drift_watch", "teleop",
                      "safety", "robot_tool_in_flange", "robot_pose_tolerance", "crbm_tolerance", "outputs",
-                     "body_geometry"},
+                     "body_geometry", "robot_urdf"},
                     top);
   StudioConfig config;
   if (const auto it = doc.find("robot_model"); it != doc.end()) {
@@ -256,6 +256,11 @@ StudioConfig studioConfigFromJson(const json& doc, const std::string& source) {
       config.body_geometry[body] = path;
     }
   }
+  if (const auto it = doc.find("robot_urdf"); it != doc.end()) {
+    const std::string path = text(*it, child(top, "robot_urdf"));
+    if (path.empty()) reject(child(top, "robot_urdf"), "empty path");
+    config.robot_urdf = path;
+  }
   return config;
 }
 
@@ -294,6 +299,7 @@ json studioConfigToJson(const StudioConfig& config) {
           {"studio_in_world", poseToJson(config.freed.X_WS)},
           {"delay_ms", config.freed.delay_ms}}}}},
   };
+  if (config.robot_urdf) doc["robot_urdf"] = config.robot_urdf->string();
   if (config.crbm_tolerance) doc["crbm_tolerance"] = toleranceJson(*config.crbm_tolerance);
   if (!config.body_geometry.empty()) doc["body_geometry"] = config.body_geometry;
   if (config.drift_body) {
@@ -309,6 +315,8 @@ json studioConfigToJson(const StudioConfig& config) {
 StudioConfig readStudioConfig(const std::filesystem::path& path) {
   StudioConfig config = studioConfigFromJson(readJsonFile(path), path.string());
   config.folder = path.parent_path();
+  if (config.robot_urdf && config.robot_urdf->is_relative())
+    config.robot_urdf = (path.parent_path() / *config.robot_urdf).lexically_normal();
   return config;
 }
 

@@ -54,6 +54,10 @@ struct StudioConfig {
   // The folder of the file the configuration was read from (readStudioConfig); not written.
   // Empty: relative body_geometry paths resolve against the working directory.
   std::filesystem::path folder;
+  // A URDF the 3D view draws the arm from (robot_urdf), when given. readStudioConfig resolves a
+  // relative path against the configuration file's folder; studioConfigFromJson keeps it as
+  // written.
+  std::optional<std::filesystem::path> robot_urdf;
 };
 
 StudioConfig studioConfigFromJson(const nlohmann::json& doc, const std::string& source);
