@@ -8,7 +8,9 @@ add_executable(pamc-cli
   cli/SimulateCommand.cpp
   cli/FakeTrackerCommand.cpp
   cli/FakeRobotCommand.cpp
+  cli/StopSignals.cpp
   cli/TeleopCommand.cpp
+  cli/TakeCommand.cpp
   cli/ExperimentCommand.cpp
   cli/ReportCommand.cpp
 )

@@ -22,3 +22,4 @@ target_link_libraries(pamc_devices
 set_target_properties(pamc_devices PROPERTIES POSITION_INDEPENDENT_CODE ON)
 include(src/net/sources.cmake)
 include(src/teleop/sources.cmake)
+include(src/takes/sources.cmake)

@@ -31,6 +31,7 @@ int runSimulate(const std::vector<std::string>& args);
 int runFakeTracker(const std::vector<std::string>& args);
 int runFakeRobot(const std::vector<std::string>& args);
 int runTeleop(const std::vector<std::string>& args);
+int runTake(const std::vector<std::string>& args);
 int runExperiment(const std::vector<std::string>& args);
 int runReport(const std::vector<std::string>& args);
 

@@ -1,11 +1,13 @@
 #include "CliArgs.h"
 #include "Commands.h"
+#include "StopSignals.h"
 
 #include "pamc/core/Errors.h"
 #include "pamc/core/Formats.h"
 #include "pamc/core/StudioConfig.h"
 #include "pamc/devices/DeviceFactory.h"
 #include "pamc/devices/EventLog.h"
+#include "pamc/devices/takes/TakeRecorder.h"
 #include "pamc/devices/teleop/TeleopLoop.h"
 
 #include <nlohmann/json.hpp>
@@ -13,44 +15,15 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 namespace pamc::cli {
 
 namespace {
-
-// The signal that asked teleoperation to end (0: none). The handler only stores it.
-std::atomic<int> g_stop_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free, "stored from a signal handler");
-extern "C" void onTeleopSignal(int signal) { g_stop_signal.store(signal); }
-
-// SIGINT and SIGTERM set g_stop_signal while this lives; the previous handlers come back after.
-class StopSignals {
- public:
-  StopSignals() {
-    g_stop_signal.store(0);
-    struct sigaction action {};
-    action.sa_handler = onTeleopSignal;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;  // no SA_RESTART: a sleeping wait returns early
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-  bool raised() const { return g_stop_signal.load() != 0; }
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
 
 // Records a device's link as it comes and goes: "robot realman://...: connected", "...: link
 // lost: why", "...: cannot connect: why" (once until it connects).
@@ -86,10 +59,12 @@ class LinkWatch {
 // line at every halt and whenever the reason engagement is blocked changes, as JSON lines on
 // stdout. The CLI is the operator holding the dead-man for the whole run, so it sends the
 // heartbeat every 10 ms. SIGINT or SIGTERM releases, slow-stops the robot, prints the halt
-// "interrupted" and exits 130 (frames-and-formats.md).
+// "interrupted" and exits 130 (frames-and-formats.md). --record-take keeps every joint target the
+// robot accepted as a pamc-take/1 file (linear), written when the run ends, however it ends; an
+// existing file is never overwritten.
 int runTeleop(const std::vector<std::string>& args) {
   const CliArgs options(args, {"--tracker", "--robot", "--calibration", "--config", "--duration", "--mode", "--scale",
-                               "--events"});
+                               "--events", "--record-take"});
   if (!options.positional().empty()) throw UsageError("teleop: unexpected argument " + options.positional().front());
   const core::CalibrationResult calibration = core::readResult(options.required("--calibration"));
   core::StudioConfig config;
@@ -119,6 +94,13 @@ int runTeleop(const std::vector<std::string>& args) {
     }
   }
 
+  std::optional<std::filesystem::path> take_path;
+  if (const auto path = options.value("--record-take")) {
+    take_path = *path;
+    if (std::filesystem::exists(*take_path))
+      throw core::InputError("teleop --record-take: " + take_path->string() + " exists (a take is never overwritten)");
+  }
+
   const StopSignals signals;
   devices::DeviceContext context;
   const auto tracker = devices::openTracker(options.required("--tracker"), context);
@@ -127,6 +109,11 @@ int runTeleop(const std::vector<std::string>& args) {
   LinkWatch robot_link("robot " + robot->describe(), events);
   devices::TeleopLoop loop(tracker, robot, config, calibration.X_WB);
   loop.setEventLog(events);
+  const auto recorder = std::make_shared<devices::TakeRecorder>(config.robot_model);
+  if (take_path) {
+    loop.setTargetObserver([recorder](double t_s, const core::JointVector& q) { recorder->add(t_s, q); });
+    recorder->start();
+  }
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const auto print = [&](const nlohmann::json& line) { std::cout << line.dump() << std::endl; };
@@ -137,13 +124,33 @@ int runTeleop(const std::vector<std::string>& args) {
   const auto printHalts = [&] {
     for (const devices::HaltEvent& halt : loop.takeHalts()) print({{"t", elapsed()}, {"halt", halt.reason}});
   };
+  // The take, when one is kept: false (and one line on stderr) when it cannot be written.
+  const auto saveTake = [&] {
+    if (!take_path) return true;
+    const core::Take take = recorder->finish(take_path->stem().string());
+    try {
+      core::writeTake(*take_path, take);
+    } catch (const std::exception& e) {
+      std::cerr << "pamc-cli: teleop --record-take: " << e.what() << '\n';
+      if (events) events->record(devices::EventKind::Take, std::string("take not recorded: ") + e.what());
+      return false;
+    }
+    if (events)
+      events->record(devices::EventKind::Take, "recorded take \"" + take.name + "\": " +
+                                                   std::to_string(take.points.size()) + " points, " +
+                                                   std::to_string(take.duration()) + " s, " + take_path->string());
+    return true;
+  };
+  // Returns whether the take (when one is kept) was written.
   const auto endRun = [&] {
     loop.stop();
+    const bool saved = saveTake();
     printHalts();
     if (events) {
       events->record(devices::EventKind::Device, "tracker " + tracker->describe() + ": disconnected");
       events->record(devices::EventKind::Device, "robot " + robot->describe() + ": disconnected");
     }
+    return saved;
   };
   // The operator let go and the robot is slowed to a stop before anything else happens.
   const auto interrupted = [&] {
@@ -155,20 +162,12 @@ int runTeleop(const std::vector<std::string>& args) {
       if (state != core::TeleopState::Engaged && state != core::TeleopState::Aligning) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
-    // A link that is down for a moment (a reconnect) gets the stop once it is back, for 1 s.
-    bool stop_sent = robot->stopMotion(devices::StopKind::Slow);
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(1);
-    while (!stop_sent && std::chrono::steady_clock::now() < give_up) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      stop_sent = robot->stopMotion(devices::StopKind::Slow);
-    }
-    const std::string unsent = stop_sent ? std::string() : "the slow stop could not be sent: " + robot->status().last_error;
+    const std::string unsent = sendSlowStop(*robot);
     if (!unsent.empty()) std::cerr << "pamc-cli: teleop: " << unsent << '\n';
     printHalts();
     print({{"t", elapsed()}, {"halt", "interrupted"}});
     if (events)
-      events->record(devices::EventKind::Halt, std::string("interrupted (") +
-                                                   (g_stop_signal.load() == SIGTERM ? "SIGTERM" : "SIGINT") + ")" +
+      events->record(devices::EventKind::Halt, std::string("interrupted (") + signals.name() + ")" +
                                                    (unsent.empty() ? "" : "; " + unsent));
     endRun();
     return 130;
@@ -207,8 +206,7 @@ int runTeleop(const std::vector<std::string>& args) {
     }
   }
   loop.release();
-  endRun();
-  return 0;
+  return endRun() ? 0 : 1;
 }
 
 }  // namespace pamc::cli

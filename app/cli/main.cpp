@@ -37,10 +37,18 @@ constexpr std::array kCommands{
             &pamc::cli::runFakeRobot},
     Command{"teleop",
             "teleop --tracker URI --robot URI --calibration RESULT.json [--config STUDIO.json] [--duration S] "
-            "[--mode aligned|relative] [--scale X] [--events FILE]",
+            "[--mode aligned|relative] [--scale X] [--events FILE] [--record-take TAKE.json]",
             "Run safety-governed teleoperation headless, engaged from the start; JSON lines of state, halts and why "
-            "engagement is blocked; --events writes the event log; SIGINT/SIGTERM slow-stops the robot (exit 130).",
+            "engagement is blocked; --events writes the event log; --record-take keeps the streamed targets as a "
+            "take; SIGINT/SIGTERM slow-stops the robot (exit 130).",
             &pamc::cli::runTeleop},
+    Command{"take",
+            "take play --robot URI --take TAKE.json [--config STUDIO.json] [--calibration RESULT.json] [--speed X] "
+            "[--loop N] [--yes] [--events FILE] | info TAKE.json [--config STUDIO.json]",
+            "Play a pamc-take/1 through the safety governor (to the start at reduced speed with --yes; exit 4 "
+            "halted, 2 refused before motion, 130 on SIGINT), or print its duration, peak joint speeds and fastest "
+            "speed factor.",
+            &pamc::cli::runTake},
     Command{"experiment", "experiment --scenario paper|default --repeat N --out DIR [--seed S] [--crbm-error-mm X] [--crbm-error-deg X]",
             "Rerun the paper's comparison on the simulated studio: N PAMC, multi-pose (2, 3, 6, 12 postures) and "
             "manual calibrations; every result and the report go to DIR.",

@@ -36,19 +36,6 @@ std::string kindList() {
   return list;
 }
 
-// Now as "2026-12-15T18:00:00.123Z".
-std::string utcNowWithMilliseconds() {
-  const auto now = std::chrono::system_clock::now();
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
-  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
-  std::tm tm{};
-  gmtime_r(&seconds, &tm);
-  char text[40];
-  const std::size_t n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &tm);
-  std::snprintf(text + n, sizeof text - n, ".%03dZ", static_cast<int>(ms % 1000));
-  return text;
-}
-
 bool digits(std::string_view s, std::size_t from, std::size_t count) {
   if (from + count > s.size()) return false;
   for (std::size_t i = from; i < from + count; ++i)
@@ -81,6 +68,19 @@ bool isUtcTimestamp(std::string_view s) {
 }
 
 }  // namespace
+
+std::string utcNowWithMilliseconds() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count();
+  const std::time_t seconds = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char text[40];
+  const std::size_t n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &tm);
+  std::snprintf(text + n, sizeof text - n, ".%03dZ", static_cast<int>(ms % 1000));
+  return text;
+}
+
 
 std::string_view eventKindName(EventKind kind) {
   for (const auto& [k, name] : kKinds)

@@ -1,5 +1,5 @@
 pamc_add_test(pamc_cli_tests app
-  SOURCES CliContractTest.cpp TeleopCliTest.cpp RobotMovejCliTest.cpp
+  SOURCES CliContractTest.cpp TeleopCliTest.cpp RobotMovejCliTest.cpp TakeCliTest.cpp
   LIBS pamc::core)
 target_include_directories(pamc_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 add_dependencies(pamc_cli_tests pamc-cli)

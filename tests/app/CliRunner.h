@@ -6,7 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <chrono>
+#include <csignal>
+#include <functional>
 #include <string>
+#include <thread>
+#include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,5 +48,58 @@ inline CliRun runCli(const std::string& args) {
   std::filesystem::remove(err);
   return run;
 }
+
+// pamc-cli started in the background (through sh, which execs it: the pid is pamc-cli's).
+class CliProcess {
+ public:
+  CliProcess(const std::string& args, const std::filesystem::path& out, const std::filesystem::path& err) : out_(out) {
+    const std::string command = "exec " + std::string(PAMC_BINARY_DIR) + "/bin/pamc-cli " + args + " >" + out.string() +
+                                " 2>" + err.string() + " </dev/null";
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+  }
+  ~CliProcess() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  CliProcess(const CliProcess&) = delete;
+  CliProcess& operator=(const CliProcess&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  std::string out() const { return slurp(out_); }
+  // Waits for stdout to satisfy the condition; false at the timeout or when the process ended.
+  bool waitForOutput(const std::function<bool(const std::string&)>& condition, double timeout_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (condition(out())) return true;
+      if (!exited_ && ::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
+      if (exited_) return condition(out());
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+  }
+  // The exit code, -1 when it did not exit within the timeout (it is killed then) or by a signal.
+  int wait(double timeout_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!exited_ && std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
+      else std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!exited_) return -1;
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+  }
+
+ private:
+  std::filesystem::path out_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int status_ = 0;
+};
 
 }  // namespace pamc::testing

@@ -350,8 +350,13 @@ GovernorOutput SafetyGovernor::limitMotion(double t_s, const Pose& X_BF_target, 
   const IkResult ik = ik_.solve(X_BF_safe, *q_cmd_);
   if (!ik.ok()) return hold(t_s, "target held: " + ik.message);
   const JointVector& q_ik = ik.joints;
-  const JointVector& q_prev = *q_cmd_;
   if (const auto crossed = limitCrossed(q_ik, X_BF_safe)) return hold(t_s, "target held: " + *crossed);
+  return limitStep(t_s, q_ik, std::move(notice), speed_fraction);
+}
+
+GovernorOutput SafetyGovernor::limitStep(double t_s, const JointVector& q_ik, std::string notice, double speed_fraction) {
+  const double dt = t_s - t_cmd_;
+  const JointVector& q_prev = *q_cmd_;
 
   // Singularity: stop before it, slow down on the way, always allow moving away.
   const Caps cap = caps(speed_fraction);
@@ -399,10 +404,7 @@ GovernorOutput SafetyGovernor::limitMotion(double t_s, const Pose& X_BF_target, 
 
 // ---- the cycle --------------------------------------------------------------------------------
 
-GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInput>& gripper,
-                                     const RobotFeedback& robot, const std::optional<Pose>& X_WM,
-                                     const std::optional<JointVector>& joints_at_frame) {
-  // Stage 1, input gate: e-stop, robot, dead-man, tracker.
+std::optional<GovernorOutput> SafetyGovernor::inputGate(double t_s, const RobotFeedback& robot) {
   if (estop_latched_) return halt("emergency stop", false);
   const bool active = streaming() || engage_pending_;
   if (state_ == TeleopState::Armed || active)
@@ -418,6 +420,35 @@ GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInpu
     out.released = format("dead-man released: no heartbeat for %.0f ms", silent_ms);
     return out;
   }
+  return std::nullopt;
+}
+
+GovernorOutput SafetyGovernor::cycleJoints(double t_s, const JointVector& target, const RobotFeedback& robot) {
+  if (auto gated = inputGate(t_s, robot)) return *gated;
+  if (!streaming() && !engage_pending_) {
+    GovernorOutput out = idle();
+    out.send_slow_stop = std::exchange(slow_stop_pending_, false);
+    return out;
+  }
+  if (engage_pending_) {
+    startCommandsFrom(t_s, robot.joints);
+    t_engaged_ = t_s;
+    state_ = TeleopState::Engaged;
+    engage_pending_ = false;
+    halt_reason_.clear();
+  }
+  if (t_s - t_cmd_ <= 0.0) return hold(t_s, "");
+  if (target.size() != chain_.dof() || !target.allFinite()) return hold(t_s, "target held: invalid joint target");
+  if (const auto crossed = limitCrossed(target, chain_.forward(target))) return hold(t_s, "target held: " + *crossed);
+  return limitStep(t_s, target, {}, 1.0);
+}
+
+GovernorOutput SafetyGovernor::cycle(double t_s, const std::optional<GripperInput>& gripper,
+                                     const RobotFeedback& robot, const std::optional<Pose>& X_WM,
+                                     const std::optional<JointVector>& joints_at_frame) {
+  // Stage 1, input gate: e-stop, robot, dead-man, tracker.
+  if (auto gated = inputGate(t_s, robot)) return *gated;
+  const bool active = streaming() || engage_pending_;
   if (!active) {
     // Armed: the input filter is primed, so an engagement anchors on a filtered pose.
     if (state_ == TeleopState::Armed && gripper && (!accepted_ || gripper->t_s > accepted_->t_s)) {

@@ -118,6 +118,11 @@ void TeleopLoop::setEventLog(std::shared_ptr<EventLog> log) {
   events_ = std::move(log);
 }
 
+void TeleopLoop::setTargetObserver(std::function<void(double t_s, const core::JointVector& joints)> observer) {
+  std::lock_guard lock(mutex_);
+  target_observer_ = std::move(observer);
+}
+
 void TeleopLoop::arm() {
   // The e-stops counted when the operator asked: an e-stop pressed after this call is never
   // undone by it, whenever the loop thread gets to it.
@@ -344,10 +349,17 @@ void TeleopLoop::cycle(std::vector<QueuedFrame>& frames) {
   // The e-stop latch is checked immediately before the send.
   if (out.joints && now >= next_stream_s_ && estops_.load() == armed_estops_) {
     const std::vector<double> target(out.joints->data(), out.joints->data() + out.joints->size());
-    if (robot_->streamJoints(target)) last_ack_s_ = now;
+    const bool accepted = robot_->streamJoints(target);
+    if (accepted) last_ack_s_ = now;
     next_stream_s_ += stream_period_s_;
     if (next_stream_s_ <= now) next_stream_s_ = now + stream_period_s_;  // late by a period: restart
     streamed = true;
+    std::function<void(double, const core::JointVector&)> observer;
+    if (accepted) {
+      std::lock_guard lock(mutex_);
+      observer = target_observer_;
+    }
+    if (observer) observer(now, *out.joints);
   }
 
   const bool streaming = out.state == core::TeleopState::Engaged || out.state == core::TeleopState::Aligning;

@@ -53,6 +53,9 @@ class EventLog {
   std::string last_error_;
 };
 
+// Now in ISO 8601 UTC with milliseconds, as the log writes it: "2026-12-15T18:00:00.123Z".
+std::string utcNowWithMilliseconds();
+
 // Reads a JSON-lines event file; throws pamc::core::InputError naming the file, the line and
 // the key of the first bad line.
 std::vector<Event> readEventLog(const std::filesystem::path& path);

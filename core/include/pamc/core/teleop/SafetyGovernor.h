@@ -111,6 +111,13 @@ class SafetyGovernor {
   GovernorOutput cycle(double t_s, const std::optional<GripperInput>& gripper, const RobotFeedback& robot,
                        const std::optional<Pose>& X_WM = std::nullopt,
                        const std::optional<JointVector>& joints_at_frame = std::nullopt);
+  // One cycle of joint-space playback (takes): after arm() and engage() (its mode and scale are
+  // not used), a joint target every cycle instead of the gripper. The same stages apply without
+  // the tracker's: stage 1 (e-stop latch, robot faults, dead-man), stage 3 (engagement anchored
+  // on the robot's joints) and stage 4 on the target posture (joint limits and margins, the
+  // workspace, singular postures, the joint-speed, joint-acceleration and camera caps scaling the
+  // step, then verify(); a step that fails is held).
+  GovernorOutput cycleJoints(double t_s, const JointVector& target, const RobotFeedback& robot);
 
   TeleopState state() const { return state_; }
   const std::string& haltReason() const { return halt_reason_; }
@@ -140,12 +147,16 @@ class SafetyGovernor {
   // Stage 1: the reason teleoperation must halt (robot fault, stale data), or nullopt.
   std::optional<std::string> robotFault(double t_s, const RobotFeedback& robot) const;
   bool deadmanLapsed(double t_s) const;
+  // Stage 1 without the tracker: the e-stop latch, robot faults and the dead-man; nullopt to go on.
+  std::optional<GovernorOutput> inputGate(double t_s, const RobotFeedback& robot);
   // Stage 2.
   std::optional<std::string> driftFault(double t_s, const Pose& X_WM, const JointVector& joints);
   // Stage 3: takes the anchor when the dead-man was just pressed; nullopt to go on to stage 4.
   std::optional<GovernorOutput> engagement(double t_s, const RobotFeedback& robot, const Pose& X_WC);
   // Stage 4.
   GovernorOutput limitMotion(double t_s, const Pose& X_BF_target, double speed_fraction);
+  // Stage 4 from a joint target that passed limitCrossed(): scaled to the caps, then verified.
+  GovernorOutput limitStep(double t_s, const JointVector& q_target, std::string notice, double speed_fraction);
   Caps caps(double speed_fraction) const;
   Step propose(const JointVector& q, const JointVector& v) const;
   // The first cap or limit the step breaks, or nullopt: joint limits and their margins, the

@@ -129,6 +129,9 @@ class TeleopLoop {
   void setReducedSpeed(bool on);
   // Where every arm, disarm, engage, release, halt and e-stop is recorded (none by default).
   void setEventLog(std::shared_ptr<EventLog> log);
+  // Called on the loop thread with every joint target the robot accepted and the loop's time
+  // of it (TakeRecorder keeps them as a take); none by default. Must be quick.
+  void setTargetObserver(std::function<void(double t_s, const core::JointVector& joints)> observer);
 
   TeleopStatus status() const;
   std::vector<HaltEvent> takeHalts();
@@ -185,6 +188,7 @@ class TeleopLoop {
   TeleopStatus status_;
   std::vector<HaltEvent> halts_;
   std::shared_ptr<EventLog> events_;
+  std::function<void(double, const core::JointVector&)> target_observer_;
   static constexpr std::size_t kLatenciesKept = 1 << 16;
   std::deque<LatencySample> latencies_;
   std::deque<double> cycle_times_;

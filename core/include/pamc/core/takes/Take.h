@@ -1,0 +1,126 @@
+#pragma once
+// Takes: a camera move kept as joint targets over time, to be played back exactly
+// (frames-and-formats.md, "pamc-take/1").
+//
+//   Take take = readTake("dolly-left.json");         // validated, radians inside
+//   const TakePath path(take);                        // the motion it stands for
+//   JointVector q = path.at(1.25);                    // posture at 1.25 s of take time
+//   const TakeFigures f = takeFigures(take, chain, limits, X_FT);
+//   if (!f.fitsAt(2.0)) ... f.fastest_speed ...
+//
+// A recorded take (`linear`) is the streamed joint targets, joined by straight lines in joint
+// space. A keyframed take (`smooth`) is a C2 cubic spline through its points that starts and
+// ends at rest with zero acceleration (smoothTake: two extra free knots, in the first and the
+// last interval, give the two extra conditions; Biagiotti & Melchiorri, "Trajectory Planning for
+// Automatic Machines and Robots", 2008, section 4.4.4). Its times are stretched, all by one
+// factor, until no joint speed or acceleration cap is exceeded.
+
+#include "pamc/core/Geometry.h"
+#include "pamc/core/kinematics/SerialChain.h"
+#include "pamc/core/teleop/SafetyLimits.h"
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace pamc::core {
+
+inline constexpr const char* kTakeFormat = "pamc-take/1";
+
+enum class TakeInterpolation { Linear, Smooth };
+
+struct TakePoint {
+  double t_s = 0.0;         // from 0, strictly increasing
+  JointVector joints_rad;   // one per joint of the robot model
+};
+
+struct Take {
+  std::string robot_model = "rm65b";
+  std::string name;
+  std::string created;      // ISO 8601 UTC
+  TakeInterpolation interpolation = TakeInterpolation::Linear;
+  std::vector<TakePoint> points;
+
+  double duration() const { return points.empty() ? 0.0 : points.back().t_s; }
+};
+
+// Throws InputError naming where, the point index and the key: an unknown robot model, fewer than
+// two points, the first t not 0, t not strictly increasing, a joint count other than the
+// model's, a non-finite number, a posture outside the model's joint limits.
+void validateTake(const Take& take, const std::string& where);
+
+Take takeFromJson(const nlohmann::json& doc, const std::string& source);
+nlohmann::json takeToJson(const Take& take);
+// Reads and validates (errors name the file); writes atomically after validating.
+Take readTake(const std::filesystem::path& path);
+void writeTake(const std::filesystem::path& path, const Take& take);
+
+// The motion of a validated take, as a function of take time (clamped to [0, duration]).
+class TakePath {
+ public:
+  explicit TakePath(const Take& take);
+  double duration() const { return times_.back(); }
+  int dof() const { return static_cast<int>(start_.size()); }
+  JointVector at(double t_s) const;
+  JointVector velocity(double t_s) const;      // rad/s (one-sided at a linear take's points)
+  JointVector acceleration(double t_s) const;  // rad/s^2 (zero within a linear take's segments)
+  // The peaks over the whole take, per joint: exact (the extrema of each cubic piece; a linear
+  // take's segment slopes, and no acceleration).
+  JointVector peakSpeed() const;
+  JointVector peakAcceleration() const;
+  // The knot times (a smooth take's include its two extra knots).
+  const std::vector<double>& knots() const { return times_; }
+
+ private:
+  int segmentAt(double t_s) const;
+  std::vector<double> times_;
+  // Per segment, per joint: the coefficients of c0 + c1 u + c2 u^2 + c3 u^3 with u = t - knot.
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 4>> pieces_;
+  JointVector start_;
+};
+
+// The governor's caps for a take (SafetyGovernor::caps at full speed, reduced speed off).
+struct TakeCaps {
+  JointVector joint_speed_rad_s;
+  double joint_acceleration_rad_s2 = 0.0;
+  double linear_mm_s = 0.0;
+  double angular_rad_s = 0.0;
+};
+TakeCaps takeCaps(const SerialChain& chain, const SafetyLimits& limits, bool reduced_speed = false);
+
+// The figures of `take info`, and the fit that `take play` checks before any motion.
+struct TakeFigures {
+  double duration_s = 0.0;
+  int points = 0;
+  JointVector peak_speed_rad_s;          // per joint, at speed factor 1
+  JointVector peak_acceleration_rad_s2;  // per joint, at speed factor 1 (0 for linear takes)
+  // The largest factor in [kMinSpeed, kMaxSpeed], in steps of 0.01, at which the take streamed
+  // at the given period stays within every cap; 0 when none does. fastest_limit says which cap
+  // binds just above it ("J2 speed", "joint acceleration", "camera speed", "camera turn rate").
+  double fastest_speed = 0.0;
+  std::string fastest_limit;
+};
+inline constexpr double kMinTakeSpeed = 0.1;
+inline constexpr double kMaxTakeSpeed = 4.0;
+inline constexpr double kTakeStreamPeriodS = 0.02;  // the robot's cadence (TeleopLoop, 50 Hz)
+
+// The first cap the take breaks when streamed at `period_s` at speed factor `speed` (take time
+// advancing speed * period_s per target, from rest at the first point to rest at the last: each
+// target judged as the governor's verify() judges it), or empty when it fits.
+std::string takeLimitBreak(const TakePath& path, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
+                           double speed, double period_s = kTakeStreamPeriodS);
+TakeFigures takeFigures(const Take& take, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
+                        double period_s = kTakeStreamPeriodS);
+
+// A keyframed take through the postures at the operator's times (t_s[0] = 0, increasing; they
+// set the rhythm), interpolation smooth, its times stretched by one factor so that its peak
+// joint speeds and accelerations stay within `headroom` of the caps, and then (in steps of 2 %)
+// until, streamed at 1x, it keeps `headroom` of every cap including the camera's (X_FT, the
+// camera on the flange). Never shortened. The headroom leaves the governor room for the
+// stream's timing jitter.
+Take smoothTake(const std::vector<TakePoint>& keyframes, const SerialChain& chain, const TakeCaps& caps,
+                const Pose& X_FT, double headroom = 0.9);
+
+}  // namespace pamc::core

@@ -1,0 +1,375 @@
+#include "pamc/core/takes/Take.h"
+
+#include "pamc/core/Formats.h"
+#include "pamc/core/Units.h"
+#include "../JsonReading.h"
+
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+namespace pamc::core {
+namespace {
+
+using namespace json_reading;
+
+std::string format(const char* pattern, double a, double b = 0.0) {
+  char text[200];
+  std::snprintf(text, sizeof text, pattern, a, b);
+  return text;
+}
+
+std::string at(const std::string& where, std::size_t index, const char* key = nullptr) {
+  std::string location = child(where, "points") + "[" + std::to_string(index) + "]";
+  if (key) location = child(location, key);
+  return location;
+}
+
+void rejectUnknown(const json& object, const std::set<std::string>& known, const std::string& where) {
+  for (const auto& [key, ignored] : object.items())
+    if (!known.contains(key)) reject(child(where, key), "unknown key");
+}
+
+std::string_view interpolationName(TakeInterpolation interpolation) {
+  return interpolation == TakeInterpolation::Smooth ? "smooth" : "linear";
+}
+
+std::string jointName(int j) { return std::string("J").append(std::to_string(j + 1)); }
+
+}  // namespace
+
+// ---- the format -------------------------------------------------------------------------------
+
+void validateTake(const Take& take, const std::string& where) {
+  const std::string top = where + ":";
+  const auto chain = robotModelByName(take.robot_model);
+  if (!chain) reject(child(top, "robot_model"), "unknown robot model \"" + take.robot_model + "\"");
+  if (take.points.size() < 2)
+    reject(child(top, "points"), "a take needs at least 2 points, got " + std::to_string(take.points.size()));
+  for (std::size_t i = 0; i < take.points.size(); ++i) {
+    const TakePoint& p = take.points[i];
+    if (!std::isfinite(p.t_s)) reject(at(top, i, "t"), "expected a finite number");
+    if (i == 0 && p.t_s != 0.0) reject(at(top, i, "t"), format("the first point must be at t = 0, got %g", p.t_s));
+    if (i > 0 && !(p.t_s > take.points[i - 1].t_s))
+      reject(at(top, i, "t"), format("t must increase strictly: %.17g after %.17g", p.t_s, take.points[i - 1].t_s));
+    if (p.joints_rad.size() != chain->dof())
+      reject(at(top, i, "joints_deg"), "expected " + std::to_string(chain->dof()) + " joint angles for " +
+                                           take.robot_model + ", got " + std::to_string(p.joints_rad.size()));
+    for (int j = 0; j < p.joints_rad.size(); ++j)
+      if (!std::isfinite(p.joints_rad[j]))
+        reject(at(top, i, "joints_deg") + "[" + std::to_string(j) + "]", "expected a finite number");
+    if (const auto outside = chain->limitViolation(p.joints_rad)) reject(at(top, i, "joints_deg"), *outside);
+  }
+}
+
+Take takeFromJson(const json& doc, const std::string& source) {
+  const std::string top = expectFormat(doc, kTakeFormat, source);
+  rejectUnknown(doc, {"format", "robot_model", "name", "created", "interpolation", "points"}, top);
+  Take take;
+  take.robot_model = text(member(doc, "robot_model", top), child(top, "robot_model"));
+  if (doc.contains("name")) take.name = text(doc["name"], child(top, "name"));
+  if (doc.contains("created")) take.created = text(doc["created"], child(top, "created"));
+  if (doc.contains("interpolation")) {
+    const std::string kind = text(doc["interpolation"], child(top, "interpolation"));
+    if (kind != "linear" && kind != "smooth")
+      reject(child(top, "interpolation"), "expected \"linear\" or \"smooth\", got \"" + kind + "\"");
+    take.interpolation = kind == "smooth" ? TakeInterpolation::Smooth : TakeInterpolation::Linear;
+  }
+  const json& points = member(doc, "points", top);
+  if (!points.is_array()) reject(child(top, "points"), "expected an array, got " + shown(points));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const json& p = points[i];
+    const std::string where = at(top, i);
+    if (!p.is_object()) reject(where, "expected an object {\"t\", \"joints_deg\"}, got " + shown(p));
+    rejectUnknown(p, {"t", "joints_deg"}, where);
+    TakePoint point;
+    point.t_s = finiteNumber(member(p, "t", where), at(top, i, "t"));
+    const json& joints = member(p, "joints_deg", where);
+    if (!joints.is_array()) reject(at(top, i, "joints_deg"), "expected an array of angles, got " + shown(joints));
+    point.joints_rad.resize(static_cast<Eigen::Index>(joints.size()));
+    for (std::size_t j = 0; j < joints.size(); ++j)
+      point.joints_rad[static_cast<Eigen::Index>(j)] =
+          finiteNumber(joints[j], at(top, i, "joints_deg") + "[" + std::to_string(j) + "]") * kRadPerDeg;
+    take.points.push_back(std::move(point));
+  }
+  validateTake(take, source);
+  return take;
+}
+
+json takeToJson(const Take& take) {
+  json points = json::array();
+  for (const TakePoint& p : take.points) {
+    json joints = json::array();
+    for (int j = 0; j < p.joints_rad.size(); ++j) joints.push_back(p.joints_rad[j] * kDegPerRad);
+    points.push_back({{"t", p.t_s}, {"joints_deg", joints}});
+  }
+  return {{"format", kTakeFormat}, {"robot_model", take.robot_model}, {"name", take.name}, {"created", take.created},
+          {"interpolation", interpolationName(take.interpolation)}, {"points", points}};
+}
+
+Take readTake(const std::filesystem::path& path) { return takeFromJson(readJsonFile(path), path.string()); }
+
+void writeTake(const std::filesystem::path& path, const Take& take) {
+  validateTake(take, path.string());
+  // One point per line: a recorded take has thousands.
+  const json doc = takeToJson(take);
+  std::string text = "{\"format\": " + doc["format"].dump() + ", \"robot_model\": " + doc["robot_model"].dump() +
+                     ", \"name\": " + doc["name"].dump() + ", \"created\": " + doc["created"].dump() +
+                     ", \"interpolation\": " + doc["interpolation"].dump() + ",\n \"points\": [\n";
+  for (std::size_t i = 0; i < doc["points"].size(); ++i)
+    text += "  " + doc["points"][i].dump() + (i + 1 < doc["points"].size() ? ",\n" : "\n");
+  text += " ]}\n";
+  writeFileAtomically(path, text);
+}
+
+// ---- the path ---------------------------------------------------------------------------------
+
+TakePath::TakePath(const Take& take) {
+  const std::vector<TakePoint>& p = take.points;
+  if (p.size() < 2) throw std::invalid_argument("TakePath: a take needs at least 2 points");
+  const int dof = static_cast<int>(p.front().joints_rad.size());
+  start_ = p.front().joints_rad;
+  using Piece = Eigen::Matrix<double, Eigen::Dynamic, 4>;
+  if (take.interpolation == TakeInterpolation::Linear) {
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      Piece piece = Piece::Zero(dof, 4);
+      piece.col(0) = p[i].joints_rad;
+      piece.col(1) = (p[i + 1].joints_rad - p[i].joints_rad) / (p[i + 1].t_s - p[i].t_s);
+      times_.push_back(p[i].t_s);
+      pieces_.push_back(std::move(piece));
+    }
+    times_.push_back(p.back().t_s);
+    return;
+  }
+
+  // Smooth: cubic pieces between the knots, the points' times plus one free knot inside the
+  // first and one inside the last interval (at its middle; at its thirds when there is only
+  // one). Conditions: the pieces pass through every point, position, velocity and acceleration
+  // are continuous at every inner knot, and velocity and acceleration are zero at both ends.
+  const std::size_t n = p.size();
+  std::vector<int> known;  // the point at each knot, -1 for a free knot
+  times_.push_back(p[0].t_s);
+  known.push_back(0);
+  if (n == 2) {
+    const double h = p[1].t_s - p[0].t_s;
+    times_.insert(times_.end(), {p[0].t_s + h / 3.0, p[0].t_s + 2.0 * h / 3.0});
+    known.insert(known.end(), {-1, -1});
+  } else {
+    times_.push_back(0.5 * (p[0].t_s + p[1].t_s));
+    known.push_back(-1);
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      times_.push_back(p[i].t_s);
+      known.push_back(static_cast<int>(i));
+    }
+    times_.push_back(0.5 * (p[n - 2].t_s + p[n - 1].t_s));
+    known.push_back(-1);
+  }
+  times_.push_back(p[n - 1].t_s);
+  known.push_back(static_cast<int>(n - 1));
+
+  const int knots = static_cast<int>(times_.size()), segments = knots - 1, unknowns = 4 * segments;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(unknowns, dof);
+  int r = 0;
+  const auto h = [&](int segment) { return times_[segment + 1] - times_[segment]; };
+  for (int s = 0; s < segments; ++s)
+    if (known[s] >= 0) {
+      A(r, 4 * s) = 1.0;
+      B.row(r++) = p[known[s]].joints_rad.transpose();
+    }
+  const int last = segments - 1;
+  for (int c = 0; c < 4; ++c) A(r, 4 * last + c) = std::pow(h(last), c);
+  B.row(r++) = p[n - 1].joints_rad.transpose();
+  for (int k = 1; k + 1 < knots; ++k) {
+    const int a = k - 1, b = k;
+    const double ha = h(a);
+    for (int c = 0; c < 4; ++c) A(r, 4 * a + c) = std::pow(ha, c);
+    A(r++, 4 * b) = -1.0;
+    for (int c = 1; c < 4; ++c) A(r, 4 * a + c) = c * std::pow(ha, c - 1);
+    A(r++, 4 * b + 1) = -1.0;
+    A(r, 4 * a + 2) = 2.0;
+    A(r, 4 * a + 3) = 6.0 * ha;
+    A(r++, 4 * b + 2) = -2.0;
+  }
+  A(r++, 1) = 1.0;
+  A(r++, 2) = 2.0;
+  for (int c = 1; c < 4; ++c) A(r, 4 * last + c) = c * std::pow(h(last), c - 1);
+  ++r;
+  A(r, 4 * last + 2) = 2.0;
+  A(r++, 4 * last + 3) = 6.0 * h(last);
+  const Eigen::MatrixXd x = A.fullPivLu().solve(B);
+  if (!x.allFinite()) throw std::invalid_argument("TakePath: the spline through the keyframes has no solution");
+  for (int s = 0; s < segments; ++s) pieces_.push_back(x.middleRows(4 * s, 4).transpose());
+}
+
+int TakePath::segmentAt(double t_s) const {
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t_s);
+  const auto index = static_cast<int>(it - times_.begin()) - 1;
+  return std::clamp(index, 0, static_cast<int>(pieces_.size()) - 1);
+}
+
+JointVector TakePath::at(double t_s) const {
+  const double t = std::clamp(t_s, 0.0, duration());
+  const int s = segmentAt(t);
+  const double u = t - times_[s];
+  const auto& c = pieces_[s];
+  return c.col(0) + u * (c.col(1) + u * (c.col(2) + u * c.col(3)));
+}
+
+JointVector TakePath::velocity(double t_s) const {
+  const double t = std::clamp(t_s, 0.0, duration());
+  const int s = segmentAt(t);
+  const double u = t - times_[s];
+  const auto& c = pieces_[s];
+  return c.col(1) + u * (2.0 * c.col(2) + 3.0 * u * c.col(3));
+}
+
+JointVector TakePath::acceleration(double t_s) const {
+  const double t = std::clamp(t_s, 0.0, duration());
+  const int s = segmentAt(t);
+  const auto& c = pieces_[s];
+  return 2.0 * c.col(2) + 6.0 * (t - times_[s]) * c.col(3);
+}
+
+JointVector TakePath::peakSpeed() const {
+  JointVector peak = JointVector::Zero(dof());
+  for (std::size_t s = 0; s < pieces_.size(); ++s) {
+    const double h = times_[s + 1] - times_[s];
+    const auto& c = pieces_[s];
+    for (int j = 0; j < dof(); ++j) {
+      const auto v = [&](double u) { return std::abs(c(j, 1) + u * (2.0 * c(j, 2) + 3.0 * u * c(j, 3))); };
+      double m = std::max(v(0.0), v(h));
+      if (c(j, 3) != 0.0) {
+        const double u = -c(j, 2) / (3.0 * c(j, 3));
+        if (u > 0.0 && u < h) m = std::max(m, v(u));
+      }
+      peak[j] = std::max(peak[j], m);
+    }
+  }
+  return peak;
+}
+
+JointVector TakePath::peakAcceleration() const {
+  JointVector peak = JointVector::Zero(dof());
+  for (std::size_t s = 0; s < pieces_.size(); ++s) {
+    const double h = times_[s + 1] - times_[s];
+    const auto& c = pieces_[s];
+    for (int j = 0; j < dof(); ++j)
+      peak[j] = std::max({peak[j], std::abs(2.0 * c(j, 2)), std::abs(2.0 * c(j, 2) + 6.0 * h * c(j, 3))});
+  }
+  return peak;
+}
+
+// ---- limits -----------------------------------------------------------------------------------
+
+TakeCaps takeCaps(const SerialChain& chain, const SafetyLimits& limits, bool reduced_speed) {
+  double linear = limits.max_linear_speed_mm_s;
+  if (reduced_speed) linear = std::min(linear, limits.reduced_speed_mm_s);
+  return TakeCaps{limits.joint_speed_fraction * chain.maxSpeeds(), limits.max_joint_acceleration_deg_s2 * kRadPerDeg,
+                  linear, limits.max_angular_speed_deg_s * kRadPerDeg};
+}
+
+std::string takeLimitBreak(const TakePath& path, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
+                           double speed, double period_s) {
+  constexpr double kSlack = 1e-9;  // rounding only, as the governor's verify()
+  const double D = path.duration();
+  JointVector q_prev = path.at(0.0);
+  JointVector v_prev = JointVector::Zero(path.dof());
+  Pose X_BT_prev = chain.forward(q_prev) * X_FT;
+  bool at_end = false;
+  for (long k = 1; !at_end; ++k) {
+    const double tau = static_cast<double>(k) * period_s * speed;
+    // The target after the last is the last again: the take ends at rest.
+    at_end = tau >= D + period_s * speed;
+    const JointVector q = path.at(tau);
+    const JointVector v = (q - q_prev) / period_s;
+    for (int j = 0; j < path.dof(); ++j)
+      if (std::abs(v[j]) > caps.joint_speed_rad_s[j] * (1 + kSlack))
+        return jointName(j) + format(" speed (%.1f deg/s over its cap of %.1f deg/s", std::abs(v[j]) * kDegPerRad,
+                                     caps.joint_speed_rad_s[j] * kDegPerRad) +
+               format(" at %.2f s)", std::min(tau, D));
+    const double acceleration = (v - v_prev).cwiseAbs().maxCoeff() / period_s;
+    if (acceleration > caps.joint_acceleration_rad_s2 * (1 + kSlack))
+      return format("joint acceleration (%.0f deg/s^2 over its cap of %.0f deg/s^2", acceleration * kDegPerRad,
+                    caps.joint_acceleration_rad_s2 * kDegPerRad) +
+             format(" at %.2f s)", std::min(tau, D));
+    const Pose X_BT = chain.forward(q) * X_FT;
+    const double linear = (X_BT.translation() - X_BT_prev.translation()).norm() / period_s;
+    if (linear > caps.linear_mm_s * (1 + kSlack))
+      return format("camera speed (%.0f mm/s over its cap of %.0f mm/s", linear, caps.linear_mm_s) +
+             format(" at %.2f s)", std::min(tau, D));
+    const double angular = rotationAngle(X_BT_prev.linear().transpose() * X_BT.linear()) / period_s;
+    if (angular > caps.angular_rad_s * (1 + kSlack))
+      return format("camera turn rate (%.1f deg/s over its cap of %.1f deg/s", angular * kDegPerRad,
+                    caps.angular_rad_s * kDegPerRad) +
+             format(" at %.2f s)", std::min(tau, D));
+    q_prev = q;
+    v_prev = v;
+    X_BT_prev = X_BT;
+  }
+  return {};
+}
+
+TakeFigures takeFigures(const Take& take, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
+                        double period_s) {
+  const TakePath path(take);
+  TakeFigures f;
+  f.duration_s = take.duration();
+  f.points = static_cast<int>(take.points.size());
+  f.peak_speed_rad_s = path.peakSpeed();
+  f.peak_acceleration_rad_s2 = path.peakAcceleration();
+  // Factors in hundredths; a take that fits at one factor fits at every slower one (its speeds
+  // scale with the factor, its accelerations with its square), so the boundary is bisected.
+  const auto fits = [&](int hundredths) { return takeLimitBreak(path, chain, caps, X_FT, hundredths / 100.0, period_s).empty(); };
+  const int lo_end = static_cast<int>(std::lround(kMinTakeSpeed * 100)), hi_end = static_cast<int>(std::lround(kMaxTakeSpeed * 100));
+  if (fits(hi_end)) {
+    f.fastest_speed = kMaxTakeSpeed;
+    return f;
+  }
+  if (!fits(lo_end)) {
+    f.fastest_speed = 0.0;
+    f.fastest_limit = takeLimitBreak(path, chain, caps, X_FT, kMinTakeSpeed, period_s);
+    return f;
+  }
+  int lo = lo_end, hi = hi_end;  // fits(lo), !fits(hi)
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (fits(mid) ? lo : hi) = mid;
+  }
+  f.fastest_speed = lo / 100.0;
+  f.fastest_limit = takeLimitBreak(path, chain, caps, X_FT, hi / 100.0, period_s);
+  return f;
+}
+
+Take smoothTake(const std::vector<TakePoint>& keyframes, const SerialChain& chain, const TakeCaps& caps,
+                const Pose& X_FT, double headroom) {
+  Take take;
+  take.robot_model = chain.name();
+  take.interpolation = TakeInterpolation::Smooth;
+  take.points = keyframes;
+  validateTake(take, "keyframes");
+  const TakePath path(take);
+  const JointVector v = path.peakSpeed(), a = path.peakAcceleration();
+  double stretch = 1.0;
+  for (int j = 0; j < v.size(); ++j) {
+    stretch = std::max(stretch, v[j] / (headroom * caps.joint_speed_rad_s[j]));
+    stretch = std::max(stretch, std::sqrt(a[j] / (headroom * caps.joint_acceleration_rad_s2)));
+  }
+  TakeCaps within = caps;
+  within.joint_speed_rad_s *= headroom;
+  within.joint_acceleration_rad_s2 *= headroom;
+  within.linear_mm_s *= headroom;
+  within.angular_rad_s *= headroom;
+  for (int attempt = 0; attempt < 200; ++attempt, stretch *= 1.02) {
+    Take stretched = take;
+    for (TakePoint& p : stretched.points) p.t_s *= stretch;
+    if (takeLimitBreak(TakePath(stretched), chain, within, X_FT, 1.0).empty()) return stretched;
+  }
+  throw InputError("keyframes: no timing keeps the caps (the camera's caps are zero?)");
+}
+
+}  // namespace pamc::core

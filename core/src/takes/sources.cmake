@@ -1,0 +1,3 @@
+target_sources(pamc_core PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/Take.cpp
+)

@@ -1,0 +1,194 @@
+// pamc-cli take end to end against the fake Realman controller over a socket: a take recorded
+// by teleop --record-take (driven by the fake OpenIGTLink tracker), its take info, and take play
+// on a fresh controller, checked against what that controller received (--log); without --yes
+// nothing moves (exit 2); a speed over the fastest that fits is refused before any motion.
+#include "CliRunner.h"
+
+#include "pamc/core/Formats.h"
+#include "pamc/core/StudioConfig.h"
+#include "pamc/core/Units.h"
+#include "pamc/core/takes/Take.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sstream>
+
+using namespace pamc::core;
+using namespace pamc::testing;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<nlohmann::json> lines(const std::string& out) {
+  std::vector<nlohmann::json> parsed;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) parsed.push_back(nlohmann::json::parse(line));
+  return parsed;
+}
+
+// A fake server started with --port 0: its process and the port it printed.
+struct Server {
+  std::unique_ptr<CliProcess> process;
+  int port = 0;
+};
+
+Server startServer(const std::string& args, const fs::path& dir, const std::string& tag) {
+  Server s;
+  s.process = std::make_unique<CliProcess>(args, dir / (tag + ".out"), dir / (tag + ".err"));
+  s.process->waitForOutput(
+      [&](const std::string& out) {
+        const auto line = out.find('\n');
+        if (line == std::string::npos) return false;
+        s.port = nlohmann::json::parse(out.substr(0, line)).at("port").get<int>();
+        return true;
+      },
+      10.0);
+  return s;
+}
+
+std::vector<nlohmann::json> stopRobot(Server& robot, const fs::path& log) {
+  robot.process->signal(SIGINT);
+  EXPECT_EQ(robot.process->wait(10.0), 0);
+  return lines(slurp(log));
+}
+
+int count(const std::vector<nlohmann::json>& log, const std::string& command) {
+  int n = 0;
+  for (const nlohmann::json& c : log) n += c.at("command") == command;
+  return n;
+}
+
+class TakeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pamc-take-cli-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // The tracker's simulated studio and the fake controller are separate scenes: the drift
+    // watch is off, the calibration only has to be a pose; wide time limits for a loaded machine.
+    StudioConfig config;
+    config.drift_body.reset();
+    config.safety.max_data_age_ms = 400.0;
+    config.safety.robot_ack_timeout_ms = 1000.0;
+    writeStudioConfig(dir_ / "studio.json", config);
+    CalibrationResult r;
+    r.method = "manual";
+    r.X_WB = makePose(Eigen::Matrix3d::Identity(), {0, 0, 0});
+    writeResult(dir_ / "r.json", r);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string config() const { return " --config " + (dir_ / "studio.json").string(); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
+  const fs::path take_path = dir_ / "circle.json", events = dir_ / "events.jsonl";
+  {
+    const fs::path log = dir_ / "record-robot.jsonl";
+    Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "record-robot");
+    Server tracker = startServer("fake-tracker --port 0 --source 'sim://?motion=circle&occlusions=0' --duration 60", dir_, "tracker");
+    ASSERT_GT(robot.port, 0);
+    ASSERT_GT(tracker.port, 0);
+    const CliRun run = runCli("teleop --tracker igtl://127.0.0.1:" + std::to_string(tracker.port) +
+                              " --robot 'realman://127.0.0.1:" + std::to_string(robot.port) + "?timeout_ms=1000' --calibration " +
+                              (dir_ / "r.json").string() + config() + " --duration 3 --record-take " + take_path.string() +
+                              " --events " + events.string());
+    tracker.process->signal(SIGINT);
+    tracker.process->wait(10.0);
+    ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
+    const std::vector<nlohmann::json> received = stopRobot(robot, log);
+    // The take is what the controller received while teleoperated, in order.
+    const Take take = readTake(take_path);
+    EXPECT_EQ(take.interpolation, TakeInterpolation::Linear);
+    EXPECT_EQ(take.name, "circle");
+    ASSERT_GT(take.points.size(), 40u);
+    EXPECT_GT(count(received, "movej_canfd"), 40);
+    std::vector<nlohmann::json> streamed;
+    for (const nlohmann::json& c : received)
+      if (c.at("command") == "movej_canfd") streamed.push_back(c.at("joints_deg"));
+    ASSERT_GE(streamed.size(), take.points.size());
+    for (int j = 0; j < 6; ++j)
+      EXPECT_NEAR(streamed.back()[j].get<double>(), take.points.back().joints_rad[j] * kDegPerRad, 0.0015) << j;
+    // Never overwritten.
+    const CliRun again = runCli("teleop --tracker sim:// --robot sim:// --calibration " + (dir_ / "r.json").string() +
+                                " --record-take " + take_path.string());
+    EXPECT_EQ(again.exit_code, 2);
+    EXPECT_NE(again.err.find("never overwritten"), std::string::npos) << again.err;
+  }
+  bool recorded_event = false;
+  for (const nlohmann::json& e : lines(slurp(events)))
+    if (e.at("kind") == "take" && e.at("detail").get<std::string>().starts_with("recorded take \"circle\"")) recorded_event = true;
+  EXPECT_TRUE(recorded_event) << slurp(events);
+
+  const CliRun info = runCli("take info " + take_path.string() + config());
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const nlohmann::json figures = nlohmann::json::parse(info.out);
+  EXPECT_EQ(figures.at("points").get<std::size_t>(), readTake(take_path).points.size());
+  EXPECT_GT(figures.at("duration_s").get<double>(), 1.0);
+  ASSERT_EQ(figures.at("peak_joint_speeds_deg_s").size(), 6u);
+  EXPECT_GT(figures.at("peak_joint_speeds_deg_s")[0].get<double>(), 0.0);
+  const double fastest = figures.at("fastest_speed_factor").get<double>();
+  EXPECT_GE(fastest, 1.0) << info.out;  // a recorded take plays at the speed it was recorded
+
+  // Without --yes: exit 2, nothing moves.
+  {
+    const fs::path log = dir_ / "noyes-robot.jsonl";
+    Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "noyes-robot");
+    const CliRun run = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
+                              "?timeout_ms=1000' --take " + take_path.string() + config());
+    EXPECT_EQ(run.exit_code, 2) << run.err;
+    EXPECT_NE(run.err.find("--yes"), std::string::npos) << run.err;
+    if (fastest < 3.9) {
+      const CliRun fast = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
+                                 "?timeout_ms=1000' --take " + take_path.string() + config() + " --yes --speed 4");
+      EXPECT_EQ(fast.exit_code, 2) << fast.err;
+      EXPECT_NE(fast.err.find("the fastest speed factor that fits is"), std::string::npos) << fast.err;
+    }
+    const std::vector<nlohmann::json> received = stopRobot(robot, log);
+    EXPECT_EQ(count(received, "movej_canfd"), 0);
+    EXPECT_EQ(count(received, "movej"), 0);
+  }
+
+  // With --yes: to the start, then the take to its end; the last target is the take's last point.
+  const fs::path log = dir_ / "play-robot.jsonl", play_events = dir_ / "play-events.jsonl";
+  Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "play-robot");
+  const CliRun run = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
+                            "?timeout_ms=1000' --take " + take_path.string() + config() + " --yes --events " +
+                            play_events.string());
+  const std::vector<nlohmann::json> received = stopRobot(robot, log);
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
+  const std::vector<nlohmann::json> out = lines(run.out);
+  ASSERT_FALSE(out.empty());
+  for (const nlohmann::json& line : out) {
+    EXPECT_TRUE(line.contains("t") && line.contains("state") && line.contains("progress")) << line.dump();
+    EXPECT_EQ(line.size(), 3u) << line.dump();
+  }
+  EXPECT_EQ(out.back().at("state"), "done");
+  EXPECT_DOUBLE_EQ(out.back().at("progress").get<double>(), 1.0);
+  const Take take = readTake(take_path);
+  std::vector<nlohmann::json> streamed;
+  for (const nlohmann::json& c : received)
+    if (c.at("command") == "movej_canfd") streamed.push_back(c.at("joints_deg"));
+  EXPECT_GE(streamed.size(), take.points.size());
+  ASSERT_FALSE(streamed.empty());
+  for (int j = 0; j < 6; ++j)
+    EXPECT_NEAR(streamed.back()[j].get<double>(), take.points.back().joints_rad[j] * kDegPerRad, 0.0015) << j;
+  bool played = false;
+  for (const nlohmann::json& e : lines(slurp(play_events)))
+    if (e.at("kind") == "take" && e.at("detail").get<std::string>().find("played to the end") != std::string::npos) played = true;
+  EXPECT_TRUE(played) << slurp(play_events);
+}
+
+TEST_F(TakeCli, InfoAndPlayRefuseBadInputWithExitTwo) {
+  std::ofstream(dir_ / "bad.json") << R"({"format": "pamc-take/1", "robot_model": "rm65b", "points": [{"t": 0, "joints_deg": [0, 0, 0, 0, 0, 0]}, {"t": 0, "joints_deg": [0, 0, 0, 0, 0, 0]}]})";
+  const CliRun info = runCli("take info " + (dir_ / "bad.json").string());
+  EXPECT_EQ(info.exit_code, 2);
+  EXPECT_NE(info.err.find("bad.json: points[1].t"), std::string::npos) << info.err;
+  EXPECT_EQ(runCli("take").exit_code, 2);
+  EXPECT_EQ(runCli("take wind").exit_code, 2);
+  EXPECT_EQ(runCli("take play --robot sim://").exit_code, 2);  // no --take
+}
