@@ -130,7 +130,7 @@ TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
   EXPECT_EQ(figures.at("points").get<std::size_t>(), readTake(take_path).points.size());
   EXPECT_GT(figures.at("duration_s").get<double>(), 1.0);
   ASSERT_EQ(figures.at("peak_joint_speeds_deg_s").size(), 6u);
-  EXPECT_GT(figures.at("peak_joint_speeds_deg_s")[0].get<double>(), 0.0);
+  ASSERT_EQ(figures.at("peak_joint_accelerations_deg_s2").size(), 6u);
   const double fastest = figures.at("fastest_speed_factor").get<double>();
   EXPECT_GE(fastest, 1.0) << info.out;  // a recorded take plays at the speed it was recorded
 

@@ -135,6 +135,7 @@ TakePath::TakePath(const Take& take) {
   start_ = p.front().joints_rad;
   using Piece = Eigen::Matrix<double, Eigen::Dynamic, 4>;
   if (take.interpolation == TakeInterpolation::Linear) {
+    linear_ = true;
     for (std::size_t i = 0; i + 1 < p.size(); ++i) {
       Piece piece = Piece::Zero(dof, 4);
       piece.col(0) = p[i].joints_rad;
@@ -277,32 +278,44 @@ std::string takeLimitBreak(const TakePath& path, const SerialChain& chain, const
                            double speed, double period_s) {
   constexpr double kSlack = 1e-9;  // rounding only, as the governor's verify()
   const double D = path.duration();
+  const std::vector<double>& knots = path.knots();
   JointVector q_prev = path.at(0.0);
   JointVector v_prev = JointVector::Zero(path.dof());
   Pose X_BT_prev = chain.forward(q_prev) * X_FT;
+  double dt_prev = period_s;
   bool at_end = false;
   for (long k = 1; !at_end; ++k) {
-    const double tau = static_cast<double>(k) * period_s * speed;
-    // The target after the last is the last again: the take ends at rest.
-    at_end = tau >= D + period_s * speed;
+    // The next target (the one after the last is the last again: the take ends at rest) and the
+    // wall time since the previous one.
+    double tau = 0.0, dt = period_s;
+    if (path.linear()) {
+      const auto i = static_cast<std::size_t>(k);
+      at_end = i >= knots.size();
+      tau = at_end ? D : knots[i];
+      if (!at_end) dt = (knots[i] - knots[i - 1]) / speed;
+    } else {
+      tau = static_cast<double>(k) * period_s * speed;
+      at_end = tau >= D + period_s * speed;
+    }
     const JointVector q = path.at(tau);
-    const JointVector v = (q - q_prev) / period_s;
+    const JointVector v = (q - q_prev) / dt;
     for (int j = 0; j < path.dof(); ++j)
       if (std::abs(v[j]) > caps.joint_speed_rad_s[j] * (1 + kSlack))
         return jointName(j) + format(" speed (%.1f deg/s over its cap of %.1f deg/s", std::abs(v[j]) * kDegPerRad,
                                      caps.joint_speed_rad_s[j] * kDegPerRad) +
                format(" at %.2f s)", std::min(tau, D));
-    const double acceleration = (v - v_prev).cwiseAbs().maxCoeff() / period_s;
-    if (acceleration > caps.joint_acceleration_rad_s2 * (1 + kSlack))
+    const double acceleration =
+        (v - v_prev).cwiseAbs().maxCoeff() / (path.linear() ? std::min(period_s, 0.5 * (dt + dt_prev)) : dt);
+    if (acceleration > caps.joint_acceleration_rad_s2 * (1 + (path.linear() ? kRecordedAccelerationSlack : kSlack)))
       return format("joint acceleration (%.0f deg/s^2 over its cap of %.0f deg/s^2", acceleration * kDegPerRad,
                     caps.joint_acceleration_rad_s2 * kDegPerRad) +
              format(" at %.2f s)", std::min(tau, D));
     const Pose X_BT = chain.forward(q) * X_FT;
-    const double linear = (X_BT.translation() - X_BT_prev.translation()).norm() / period_s;
+    const double linear = (X_BT.translation() - X_BT_prev.translation()).norm() / dt;
     if (linear > caps.linear_mm_s * (1 + kSlack))
       return format("camera speed (%.0f mm/s over its cap of %.0f mm/s", linear, caps.linear_mm_s) +
              format(" at %.2f s)", std::min(tau, D));
-    const double angular = rotationAngle(X_BT_prev.linear().transpose() * X_BT.linear()) / period_s;
+    const double angular = rotationAngle(X_BT_prev.linear().transpose() * X_BT.linear()) / dt;
     if (angular > caps.angular_rad_s * (1 + kSlack))
       return format("camera turn rate (%.1f deg/s over its cap of %.1f deg/s", angular * kDegPerRad,
                     caps.angular_rad_s * kDegPerRad) +
@@ -310,6 +323,7 @@ std::string takeLimitBreak(const TakePath& path, const SerialChain& chain, const
     q_prev = q;
     v_prev = v;
     X_BT_prev = X_BT;
+    dt_prev = dt;
   }
   return {};
 }
@@ -322,6 +336,18 @@ TakeFigures takeFigures(const Take& take, const SerialChain& chain, const TakeCa
   f.points = static_cast<int>(take.points.size());
   f.peak_speed_rad_s = path.peakSpeed();
   f.peak_acceleration_rad_s2 = path.peakAcceleration();
+  if (path.linear()) {
+    // At the points: the change of velocity over the mean of the two intervals.
+    JointVector v_prev = JointVector::Zero(path.dof());
+    for (std::size_t i = 1; i <= take.points.size(); ++i) {
+      const bool end = i == take.points.size();
+      const double h = end ? period_s : take.points[i].t_s - take.points[i - 1].t_s;
+      const double h_prev = i == 1 ? period_s : take.points[i - 1].t_s - take.points[i - 2].t_s;
+      const JointVector v = end ? JointVector::Zero(path.dof()) : JointVector((take.points[i].joints_rad - take.points[i - 1].joints_rad) / h);
+      f.peak_acceleration_rad_s2 = f.peak_acceleration_rad_s2.cwiseMax((v - v_prev).cwiseAbs() / (0.5 * (h + h_prev)));
+      v_prev = v;
+    }
+  }
   // Factors in hundredths; a take that fits at one factor fits at every slower one (its speeds
   // scale with the factor, its accelerations with its square), so the boundary is bisected.
   const auto fits = [&](int hundredths) { return takeLimitBreak(path, chain, caps, X_FT, hundredths / 100.0, period_s).empty(); };

@@ -239,8 +239,8 @@ TEST(SmoothTake, IsStretchedUntilTheJointCapsHoldAndTheFastestFactorIsExact) {
 }
 
 TEST(TakeLimits, ALinearTakeThatStopsDeadIsLimitedByItsDeceleration) {
-  // 10 deg/s on J1, then an instant stop: at 50 Hz, 10x that over 20 ms is 500 deg/s^2, over the
-  // 400 deg/s^2 cap; at half speed it fits.
+  // 10 deg/s on J1 from rest and back to rest at once: at 50 Hz that is 500 deg/s^2 at 1x, over
+  // the 400 deg/s^2 cap (with a recorded take's 20 % slack, 480); 0.96x fits.
   Take take;
   take.points = {{0.0, deg({0, -20, 100, 0, 70, 0})}, {2.0, deg({20, -20, 100, 0, 70, 0})}};
   const SerialChain chain = rm65b();
@@ -249,7 +249,9 @@ TEST(TakeLimits, ALinearTakeThatStopsDeadIsLimitedByItsDeceleration) {
   const TakeCaps caps = takeCaps(chain, limits);
   const TakeFigures f = takeFigures(take, chain, caps, Pose::Identity());
   EXPECT_NEAR(f.peak_speed_rad_s[0], 10.0 * kRadPerDeg, 1e-9);
-  EXPECT_NEAR(f.fastest_speed, 0.8, 0.011);  // 10 deg/s * 0.8 / 0.02 s = 400 deg/s^2
+  // From rest to 10 deg/s over the mean of the 20 ms before and the 2 s interval: 10 / 1.01 deg/s^2.
+  EXPECT_NEAR(f.peak_acceleration_rad_s2[0], 10.0 / 1.01 * kRadPerDeg, 1e-9);
+  EXPECT_NEAR(f.fastest_speed, 0.96, 0.011);  // 10 deg/s * 0.96 / 0.02 s = 480 deg/s^2
   EXPECT_NE(f.fastest_limit.find("joint acceleration"), std::string::npos) << f.fastest_limit;
 }
 

@@ -72,6 +72,7 @@ class TakePath {
   JointVector peakAcceleration() const;
   // The knot times (a smooth take's include its two extra knots).
   const std::vector<double>& knots() const { return times_; }
+  bool linear() const { return linear_; }
 
  private:
   int segmentAt(double t_s) const;
@@ -79,6 +80,7 @@ class TakePath {
   // Per segment, per joint: the coefficients of c0 + c1 u + c2 u^2 + c3 u^3 with u = t - knot.
   std::vector<Eigen::Matrix<double, Eigen::Dynamic, 4>> pieces_;
   JointVector start_;
+  bool linear_ = false;
 };
 
 // The governor's caps for a take (SafetyGovernor::caps at full speed, reduced speed off).
@@ -95,7 +97,9 @@ struct TakeFigures {
   double duration_s = 0.0;
   int points = 0;
   JointVector peak_speed_rad_s;          // per joint, at speed factor 1
-  JointVector peak_acceleration_rad_s2;  // per joint, at speed factor 1 (0 for linear takes)
+  // Per joint, at speed factor 1; a linear take's at its points (from rest, to rest), the change
+  // of velocity over the mean of the two intervals.
+  JointVector peak_acceleration_rad_s2;
   // The largest factor in [kMinSpeed, kMaxSpeed], in steps of 0.01, at which the take streamed
   // at the given period stays within every cap; 0 when none does. fastest_limit says which cap
   // binds just above it ("J2 speed", "joint acceleration", "camera speed", "camera turn rate").
@@ -106,9 +110,21 @@ inline constexpr double kMinTakeSpeed = 0.1;
 inline constexpr double kMaxTakeSpeed = 4.0;
 inline constexpr double kTakeStreamPeriodS = 0.02;  // the robot's cadence (TeleopLoop, 50 Hz)
 
-// The first cap the take breaks when streamed at `period_s` at speed factor `speed` (take time
-// advancing speed * period_s per target, from rest at the first point to rest at the last: each
-// target judged as the governor's verify() judges it), or empty when it fits.
+// The first cap the take breaks at speed factor `speed`, or empty when it fits; from rest at the
+// first point to rest at the last, each step judged as the governor's verify() judges it:
+//  - a smooth take streamed at `period_s` (take time advancing speed * period_s per target);
+//  - a linear (recorded) take at its own points, their intervals scaled by 1/speed: its targets
+//    are the ones the governor streamed, and resampling a polyline at other instants would read
+//    velocity jumps at its corners that the motion does not have. Its acceleration at a point is
+//    the change of velocity over the shorter of the stream period and the mean of the two
+//    intervals (slower than recorded, the stream crosses a corner within one period).
+// A linear take's joint acceleration is allowed kRecordedAccelerationSlack over its cap: its
+// targets kept the cap over the intervals they were streamed at, 20 ms give or take one tracker
+// period (3.3 ms), and the same change of velocity over exactly one period reads up to 17 %
+// higher. While playing, the governor's step limiter holds the cap itself (such a step is
+// scaled down, lagging the take by a fraction of a millimetre), so the slack never lets the arm
+// exceed it. A smooth take gets none (sampling a C2 curve never reads above its peak).
+inline constexpr double kRecordedAccelerationSlack = 0.2;
 std::string takeLimitBreak(const TakePath& path, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
                            double speed, double period_s = kTakeStreamPeriodS);
 TakeFigures takeFigures(const Take& take, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
