@@ -192,3 +192,42 @@ TEST_F(TakeCli, InfoAndPlayRefuseBadInputWithExitTwo) {
   EXPECT_EQ(runCli("take wind").exit_code, 2);
   EXPECT_EQ(runCli("take play --robot sim://").exit_code, 2);  // no --take
 }
+
+// Ctrl-C during take play: the robot is slow-stopped, no target after the stop, the halt
+// "interrupted" is printed, exit 130.
+TEST_F(TakeCli, SigintDuringPlaySlowStopsTheRobotAndExits130) {
+  Take take;
+  take.name = "long";
+  take.interpolation = TakeInterpolation::Smooth;
+  const auto deg = [](std::initializer_list<double> values) {
+    JointVector q(static_cast<Eigen::Index>(values.size()));
+    int i = 0;
+    for (double v : values) q[i++] = v * kRadPerDeg;
+    return q;
+  };
+  // The fake controller starts at (10, 30, 10, 30, 10, 30) degrees.
+  take.points = {{0.0, deg({10, 30, 10, 30, 10, 30})}, {4.0, deg({30, 35, 15, 30, 20, 40})}, {8.0, deg({10, 30, 10, 30, 10, 30})}};
+  const fs::path take_path = dir_ / "long.json", log = dir_ / "robot.jsonl";
+  writeTake(take_path, take);
+  Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "robot");
+  ASSERT_GT(robot.port, 0);
+  CliProcess play("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) + "?timeout_ms=1000' --take " +
+                      take_path.string() + config() + " --yes",
+                  dir_ / "play.out", dir_ / "play.err");
+  ASSERT_TRUE(play.waitForOutput([](const std::string& out) { return out.find("\"playing\"") != std::string::npos; }, 20.0))
+      << play.out() << slurp(dir_ / "play.err");
+  play.signal(SIGINT);
+  EXPECT_EQ(play.wait(10.0), 130) << slurp(dir_ / "play.err");
+  const std::vector<nlohmann::json> out = lines(play.out());
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out.back().at("halt"), "interrupted") << play.out();
+  const std::vector<nlohmann::json> received = stopRobot(robot, log);
+  std::ptrdiff_t last_target = -1, last_slow_stop = -1, i = 0;
+  for (const nlohmann::json& c : received) {
+    if (c.at("command") == "movej_canfd") last_target = i;
+    if (c.at("command") == "set_arm_slow_stop") last_slow_stop = i;
+    ++i;
+  }
+  EXPECT_GE(last_target, 0);
+  EXPECT_GT(last_slow_stop, last_target) << "a movej_canfd reached the controller after set_arm_slow_stop";
+}
