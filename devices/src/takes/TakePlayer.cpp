@@ -375,9 +375,11 @@ void TakePlayer::cycle() {
                 state ? feedback.joints : core::JointVector()});
   }
 
-  // The end of a loop: the last point streamed, and held until the commanded velocity is zero.
-  if (phase_ == TakePhase::Playing && ending_ && out.joints && out.usage.max_joint_speed_deg_s == 0.0 &&
-      (*out.joints - take_.points.back().joints_rad).cwiseAbs().maxCoeff() < 1e-9) {
+  // The end of a loop: the last point streamed, and held until the arm is there at rest (within
+  // the controller's 0.001 deg: a take that ends moving is brought to rest by the governor's
+  // acceleration cap, which approaches the point gradually).
+  if (phase_ == TakePhase::Playing && ending_ && out.joints && out.usage.max_joint_speed_deg_s < kEndSpeedDegS &&
+      (*out.joints - take_.points.back().joints_rad).cwiseAbs().maxCoeff() < kEndToleranceDeg * core::kRadPerDeg) {
     if (loop_ < options_.loops) {
       ++loop_;
       beginToStart(now, *out.joints);

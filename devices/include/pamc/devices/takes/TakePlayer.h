@@ -87,6 +87,9 @@ class TakePlayer {
   static constexpr double kSettleTimeoutS = 5.0;
   // The move to the start: joints at this fraction of their caps.
   static constexpr double kToStartJointFraction = 0.5;
+  // The end of a loop: the commanded posture this near the last point, this slow.
+  static constexpr double kEndToleranceDeg = 0.001;
+  static constexpr double kEndSpeedDegS = 0.05;
 
   // Throws core::InputError when the take is invalid or not for the configured robot model, or
   // when X_WB (the calibration) is missing while a keep-out box is in the world frame.
