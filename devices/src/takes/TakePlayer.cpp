@@ -335,7 +335,13 @@ void TakePlayer::cycle() {
                                   "/" + std::to_string(options_.loops));
     } else if (now - phase_t0_ > kSettleTimeoutS) {
       robot_->stopMotion(StopKind::Slow);
-      finish(TakePhase::Halted, "the robot did not settle at the take's start within " + fixed(kSettleTimeoutS, 0) + " s");
+      std::string notice;
+      {
+        std::lock_guard lock(mutex_);
+        notice = status_.notice;
+      }
+      finish(TakePhase::Halted, "the robot did not settle at the take's start within " + fixed(kSettleTimeoutS, 0) + " s" +
+                                    (notice.empty() ? std::string() : " (" + notice + ")"));
       publish(nullptr);
       return;
     }
