@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <sstream>
 
 using namespace pamc::core;
@@ -132,14 +134,19 @@ TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
   ASSERT_EQ(figures.at("peak_joint_speeds_deg_s").size(), 6u);
   ASSERT_EQ(figures.at("peak_joint_accelerations_deg_s2").size(), 6u);
   const double fastest = figures.at("fastest_speed_factor").get<double>();
-  EXPECT_GE(fastest, 1.0) << info.out;  // a recorded take plays at the speed it was recorded
+  ASSERT_GT(fastest, 0.0) << info.out;
+  // A recorded take plays at the speed it was recorded, unless teleoperation stopped dead in it
+  // (a halt, or the run ending while the arm moved): then at the fastest factor that fits.
+  char speed_text[32];
+  std::snprintf(speed_text, sizeof speed_text, " --speed %.2f", std::min(1.0, fastest));
+  const std::string speed = speed_text;
 
   // Without --yes: exit 2, nothing moves.
   {
     const fs::path log = dir_ / "noyes-robot.jsonl";
     Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "noyes-robot");
     const CliRun run = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
-                              "?timeout_ms=1000' --take " + take_path.string() + config());
+                              "?timeout_ms=1000' --take " + take_path.string() + config() + speed);
     EXPECT_EQ(run.exit_code, 2) << run.err;
     EXPECT_NE(run.err.find("--yes"), std::string::npos) << run.err;
     if (fastest < 3.9) {
@@ -157,7 +164,7 @@ TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
   const fs::path log = dir_ / "play-robot.jsonl", play_events = dir_ / "play-events.jsonl";
   Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "play-robot");
   const CliRun run = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
-                            "?timeout_ms=1000' --take " + take_path.string() + config() + " --yes --events " +
+                            "?timeout_ms=1000' --take " + take_path.string() + config() + speed + " --yes --events " +
                             play_events.string());
   const std::vector<nlohmann::json> received = stopRobot(robot, log);
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
