@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <utility>
 
@@ -274,6 +275,11 @@ void TakePlayer::run() {
     }
     lock.lock();
   }
+  // Actions posted as the player closed (stop() stops a play under way) still happen.
+  std::vector<Action> last;
+  last.swap(actions_);
+  lock.unlock();
+  for (Action& action : last) action();
 }
 
 void TakePlayer::cycle() {
@@ -349,7 +355,24 @@ void TakePlayer::cycle() {
   if (phase_ == TakePhase::Playing) {
     take_t_ = (now - phase_t0_) * options_.speed;
     target = path_.at(take_t_);
-    if (take_t_ >= path_.duration()) ending_ = true;
+    if (take_t_ >= path_.duration()) {
+      // Past the end: a take that ends moving (a recording cut while the arm moved) is brought
+      // to rest at its last point joint by joint, braking at half the acceleration cap without
+      // overshoot (v = sqrt(2 a e) toward it), so the governor never has to cut the step.
+      if (ending_ && governor_.lastCommand() && now > last_command_t_) {
+        const double dt = now - last_command_t_;
+        const double a = 0.5 * config_.safety.max_joint_acceleration_deg_s2 * core::kRadPerDeg;
+        const core::JointVector& q = *governor_.lastCommand();
+        for (int j = 0; j < q.size(); ++j) {
+          const double e = target[j] - q[j];
+          // Near it, half the gap each step (never past it in one).
+          const double toward = std::copysign(std::min(std::sqrt(2.0 * a * std::abs(e)), 0.5 * std::abs(e) / dt), e);
+          const double v = std::clamp(toward, last_velocity_[j] - a * dt, last_velocity_[j] + a * dt);
+          target[j] = std::abs(e) < 1e-7 ? target[j] : q[j] + v * dt;
+        }
+      }
+      ending_ = true;
+    }
   }
 
   const core::GovernorOutput out = governor_.cycleJoints(now, target, feedback);
@@ -365,6 +388,13 @@ void TakePlayer::cycle() {
     finish(TakePhase::Halted, out.released);
     publish(&out);
     return;
+  }
+  if (out.joints) {
+    const double dt = now - last_command_t_;
+    last_velocity_ = last_joints_.size() == out.joints->size() && dt > 0.0 ? core::JointVector((*out.joints - last_joints_) / dt)
+                                                                          : core::JointVector::Zero(out.joints->size());
+    last_joints_ = *out.joints;
+    last_command_t_ = now;
   }
   // The e-stop latch is checked immediately before the send.
   if (out.joints && estops_.load() == armed_estops_) {

@@ -167,6 +167,9 @@ class TakePlayer {
   double take_t_ = 0.0;
   std::uint64_t streamed_ = 0;
   double last_ack_s_ = 0.0;
+  // The governor's last command, its time and its velocity (for the stop at the end).
+  core::JointVector last_joints_, last_velocity_;
+  double last_command_t_ = 0.0;
 };
 
 }  // namespace pamc::devices
