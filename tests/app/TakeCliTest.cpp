@@ -22,6 +22,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The fake controller's default posture has J5 at 10 degrees, near the wrist singularity, where
+// the governor refuses steps that raise the condition number: the takes recorded here start
+// from the simulated robot's resting posture instead.
+const std::string kAwayFromSingular = "0,-20,100,0,70,0";
+
 std::vector<nlohmann::json> lines(const std::string& out) {
   std::vector<nlohmann::json> parsed;
   std::istringstream in(out);
@@ -91,7 +96,7 @@ TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
   const fs::path take_path = dir_ / "circle.json", events = dir_ / "events.jsonl";
   {
     const fs::path log = dir_ / "record-robot.jsonl";
-    Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "record-robot");
+    Server robot = startServer("fake-robot --port 0 --duration 60 --joints " + kAwayFromSingular + " --log " + log.string(), dir_, "record-robot");
     Server tracker = startServer("fake-tracker --port 0 --source 'sim://?motion=circle&occlusions=0' --duration 60", dir_, "tracker");
     ASSERT_GT(robot.port, 0);
     ASSERT_GT(tracker.port, 0);
@@ -144,7 +149,7 @@ TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
   // Without --yes: exit 2, nothing moves.
   {
     const fs::path log = dir_ / "noyes-robot.jsonl";
-    Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "noyes-robot");
+    Server robot = startServer("fake-robot --port 0 --duration 60 --joints " + kAwayFromSingular + " --log " + log.string(), dir_, "noyes-robot");
     const CliRun run = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
                               "?timeout_ms=1000' --take " + take_path.string() + config() + speed);
     EXPECT_EQ(run.exit_code, 2) << run.err;
@@ -162,7 +167,7 @@ TEST_F(TakeCli, RecordsATakeWithTeleopThenInfoAndPlayItOnTheFakeController) {
 
   // With --yes: to the start, then the take to its end; the last target is the take's last point.
   const fs::path log = dir_ / "play-robot.jsonl", play_events = dir_ / "play-events.jsonl";
-  Server robot = startServer("fake-robot --port 0 --duration 60 --log " + log.string(), dir_, "play-robot");
+  Server robot = startServer("fake-robot --port 0 --duration 60 --joints " + kAwayFromSingular + " --log " + log.string(), dir_, "play-robot");
   const CliRun run = runCli("take play --robot 'realman://127.0.0.1:" + std::to_string(robot.port) +
                             "?timeout_ms=1000' --take " + take_path.string() + config() + speed + " --yes --events " +
                             play_events.string());

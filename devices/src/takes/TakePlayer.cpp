@@ -371,7 +371,20 @@ void TakePlayer::cycle() {
           target[j] = std::abs(e) < 1e-7 ? target[j] : q[j] + v * dt;
         }
       }
+      if (!ending_) ending_since_ = now;
       ending_ = true;
+      if (now - ending_since_ > kEndTimeoutS) {
+        std::string notice;
+        {
+          std::lock_guard lock(mutex_);
+          notice = status_.notice;
+        }
+        robot_->stopMotion(StopKind::Slow);
+        finish(TakePhase::Halted, "did not come to rest at the take's last point within " + fixed(kEndTimeoutS, 0) + " s" +
+                                      (notice.empty() ? std::string() : " (" + notice + ")"));
+        publish(nullptr);
+        return;
+      }
     }
   }
 

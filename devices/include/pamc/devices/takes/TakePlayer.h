@@ -90,6 +90,8 @@ class TakePlayer {
   // The end of a loop: the commanded posture this near the last point, this slow.
   static constexpr double kEndToleranceDeg = 0.001;
   static constexpr double kEndSpeedDegS = 0.05;
+  // Not there by then (the governor held a step on the way): the play halts, saying why.
+  static constexpr double kEndTimeoutS = 3.0;
 
   // Throws core::InputError when the take is invalid or not for the configured robot model, or
   // when X_WB (the calibration) is missing while a keep-out box is in the world frame.
@@ -163,7 +165,8 @@ class TakePlayer {
   double phase_t0_ = 0.0;       // when the current phase began
   double still_since_ = -1.0;   // settling: since when the robot is within tolerance
   int loop_ = 0;
-  bool ending_ = false;         // the last point streamed: holding until the velocity is zero
+  bool ending_ = false;         // past the take's end: coming to rest at its last point
+  double ending_since_ = 0.0;
   double take_t_ = 0.0;
   std::uint64_t streamed_ = 0;
   double last_ack_s_ = 0.0;
