@@ -66,6 +66,10 @@ bool playOut(TakePlayer& player, double timeout_s, const std::function<void(doub
 class TakePlayerTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    // Real time on a shared machine: a thread stalled for 100 ms must not halt a play early (the
+    // timeouts themselves are tested in simulated time with the governor).
+    config_.safety.robot_ack_timeout_ms = 1000.0;
+    config_.safety.deadman_timeout_ms = 400.0;
     runner_ = std::make_shared<SimulatedStudioRunner>();
     robot_ = runner_->robot();
     take_ = testTake(config_);
@@ -175,7 +179,7 @@ TEST_F(TakePlayerTest, ADeadmanLapseHaltsThePlay) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(player.status().phase, TakePhase::Playing);
-  for (int i = 0; i < 100 && !player.finished(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 150 && !player.finished(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   const TakePlayStatus status = player.status();
   EXPECT_EQ(status.phase, TakePhase::Halted);
   EXPECT_NE(status.halt_reason.find("dead-man"), std::string::npos) << status.halt_reason;
