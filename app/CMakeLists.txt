@@ -8,10 +8,11 @@ add_executable(pamc-cli
   cli/SimulateCommand.cpp
   cli/FakeTrackerCommand.cpp
   cli/FakeRobotCommand.cpp
+  cli/StopSignals.cpp
   cli/TeleopCommand.cpp
   cli/CaptureCommand.cpp
   cli/TrackCameraCommand.cpp
-  cli/StopSignals.cpp
+  cli/TakeCommand.cpp
   cli/ExperimentCommand.cpp
   cli/ReportCommand.cpp
 )

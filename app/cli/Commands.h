@@ -39,6 +39,7 @@ int runFakeRobot(const std::vector<std::string>& args);
 int runTeleop(const std::vector<std::string>& args);
 int runCapture(const std::vector<std::string>& args);
 int runTrackCamera(const std::vector<std::string>& args);
+int runTake(const std::vector<std::string>& args);
 int runExperiment(const std::vector<std::string>& args);
 int runReport(const std::vector<std::string>& args);
 

@@ -7,6 +7,7 @@
 #include "pamc/core/StudioConfig.h"
 #include "pamc/devices/DeviceFactory.h"
 #include "pamc/devices/EventLog.h"
+#include "pamc/devices/takes/TakeRecorder.h"
 #include "pamc/devices/teleop/TeleopLoop.h"
 
 #include <nlohmann/json.hpp>
@@ -14,8 +15,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 namespace pamc::cli {
@@ -56,10 +59,12 @@ class LinkWatch {
 // line at every halt and whenever the reason engagement is blocked changes, as JSON lines on
 // stdout. The CLI is the operator holding the dead-man for the whole run, so it sends the
 // heartbeat every 10 ms. SIGINT or SIGTERM releases, slow-stops the robot, prints the halt
-// "interrupted" and exits 130 (frames-and-formats.md).
+// "interrupted" and exits 130 (frames-and-formats.md). --record-take keeps every joint target the
+// robot accepted as a pamc-take/1 file (linear), written when the run ends, however it ends; an
+// existing file is never overwritten.
 int runTeleop(const std::vector<std::string>& args) {
   const CliArgs options(args, {"--tracker", "--robot", "--calibration", "--config", "--duration", "--mode", "--scale",
-                               "--events"});
+                               "--events", "--record-take"});
   if (!options.positional().empty()) throw UsageError("teleop: unexpected argument " + options.positional().front());
   const core::CalibrationResult calibration = core::readResult(options.required("--calibration"));
   core::StudioConfig config;
@@ -89,6 +94,13 @@ int runTeleop(const std::vector<std::string>& args) {
     }
   }
 
+  std::optional<std::filesystem::path> take_path;
+  if (const auto path = options.value("--record-take")) {
+    take_path = *path;
+    if (std::filesystem::exists(*take_path))
+      throw core::InputError("teleop --record-take: " + take_path->string() + " exists (a take is never overwritten)");
+  }
+
   const StopSignals signals;
   devices::DeviceContext context;
   const auto tracker = devices::openTracker(options.required("--tracker"), context);
@@ -97,6 +109,11 @@ int runTeleop(const std::vector<std::string>& args) {
   LinkWatch robot_link("robot " + robot->describe(), events);
   devices::TeleopLoop loop(tracker, robot, config, calibration.X_WB);
   loop.setEventLog(events);
+  const auto recorder = std::make_shared<devices::TakeRecorder>(config.robot_model);
+  if (take_path) {
+    loop.setTargetObserver([recorder](double t_s, const core::JointVector& q) { recorder->add(t_s, q); });
+    recorder->start();
+  }
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const auto print = [&](const nlohmann::json& line) { std::cout << line.dump() << std::endl; };
@@ -107,13 +124,33 @@ int runTeleop(const std::vector<std::string>& args) {
   const auto printHalts = [&] {
     for (const devices::HaltEvent& halt : loop.takeHalts()) print({{"t", elapsed()}, {"halt", halt.reason}});
   };
+  // The take, when one is kept: false (and one line on stderr) when it cannot be written.
+  const auto saveTake = [&] {
+    if (!take_path) return true;
+    const core::Take take = recorder->finish(take_path->stem().string());
+    try {
+      core::writeTake(*take_path, take);
+    } catch (const std::exception& e) {
+      std::cerr << "pamc-cli: teleop --record-take: " << e.what() << '\n';
+      if (events) events->record(devices::EventKind::Take, std::string("take not recorded: ") + e.what());
+      return false;
+    }
+    if (events)
+      events->record(devices::EventKind::Take, "recorded take \"" + take.name + "\": " +
+                                                   std::to_string(take.points.size()) + " points, " +
+                                                   std::to_string(take.duration()) + " s, " + take_path->string());
+    return true;
+  };
+  // Returns whether the take (when one is kept) was written.
   const auto endRun = [&] {
     loop.stop();
+    const bool saved = saveTake();
     printHalts();
     if (events) {
       events->record(devices::EventKind::Device, "tracker " + tracker->describe() + ": disconnected");
       events->record(devices::EventKind::Device, "robot " + robot->describe() + ": disconnected");
     }
+    return saved;
   };
   // The operator let go and the robot is slowed to a stop before anything else happens.
   const auto interrupted = [&] {
@@ -170,8 +207,7 @@ int runTeleop(const std::vector<std::string>& args) {
     }
   }
   loop.release();
-  endRun();
-  return 0;
+  return endRun() ? 0 : 1;
 }
 
 }  // namespace pamc::cli

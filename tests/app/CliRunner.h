@@ -10,6 +10,9 @@
 #include <functional>
 #include <fstream>
 #include <sstream>
+#include <chrono>
+#include <csignal>
+#include <functional>
 #include <string>
 #include <thread>
 #include <sys/types.h>
