@@ -311,6 +311,8 @@ TEST(StudioConfig, BodyGeometriesAreReadAndAMissingOrBadIniIsNamedWithItsKey) {
   EXPECT_NE(g.errors[0].find("line 6"), std::string::npos) << g.errors[0];
   EXPECT_EQ(g.errors[1], "body_geometry.wand: " + (dir / "missing.ini").string() + ": cannot open the geometry file");
   std::filesystem::remove_all(dir);
+}
+
 TEST(StudioConfig, RobotUrdfRoundTripsAndResolvesAgainstTheFilesFolder) {
   // Absent: no URDF, and none written.
   EXPECT_FALSE(studioConfigFromJson(json{{"format", "pamc-studio/1"}}, "studio.json").robot_urdf.has_value());
