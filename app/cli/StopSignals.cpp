@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <iostream>
 #include <thread>
 
 namespace pamc::cli {
@@ -47,6 +48,15 @@ std::string sendStopWithRetry(devices::Robot& robot, devices::StopKind kind) {
   if (sent) return {};
   return std::string(kind == devices::StopKind::Slow ? "the slow stop" : "the stop") +
          " could not be sent: " + robot.status().last_error;
+}
+
+void slowStopAfterSignal(devices::Robot& robot, const StopSignals& signals, devices::EventLog* events,
+                         const std::string& command) {
+  const std::string unsent = sendStopWithRetry(robot, devices::StopKind::Slow);
+  if (!unsent.empty()) std::cerr << "pamc-cli: " << command << ": " << unsent << '\n';
+  if (events)
+    events->record(devices::EventKind::Halt,
+                   "interrupted (" + signals.name() + ")" + (unsent.empty() ? "" : "; " + unsent));
 }
 
 }  // namespace pamc::cli

@@ -146,13 +146,9 @@ int runTakePlay(const std::vector<std::string>& args) {
       while (!player.finished() && player.status().phase != devices::TakePhase::Idle &&
              std::chrono::steady_clock::now() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      const std::string unsent = sendStopWithRetry(*robot, devices::StopKind::Slow);
-      if (!unsent.empty()) std::cerr << "pamc-cli: take play: " << unsent << '\n';
+      slowStopAfterSignal(*robot, signals, events.get(), "take play");
       printHalts();
       print({{"t", elapsed()}, {"halt", "interrupted"}});
-      if (events)
-        events->record(devices::EventKind::Halt, std::string("interrupted (") + signals.name() + ")" +
-                                                     (unsent.empty() ? "" : "; " + unsent));
       endRun();
       return 130;
     }

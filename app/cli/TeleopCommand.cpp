@@ -163,13 +163,9 @@ int runTeleop(const std::vector<std::string>& args) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     // A link that is down for a moment (a reconnect) gets the stop once it is back, for 1 s.
-    const std::string unsent = sendStopWithRetry(*robot, devices::StopKind::Slow);
-    if (!unsent.empty()) std::cerr << "pamc-cli: teleop: " << unsent << '\n';
+    slowStopAfterSignal(*robot, signals, events.get(), "teleop");
     printHalts();
     print({{"t", elapsed()}, {"halt", "interrupted"}});
-    if (events)
-      events->record(devices::EventKind::Halt, std::string("interrupted (") + signals.name() + ")" +
-                                                   (unsent.empty() ? "" : "; " + unsent));
     endRun();
     return 130;
   };
