@@ -16,6 +16,8 @@
 #include "Percentile.h"
 #include "UdpReceiver.h"
 
+#include "BenchEnvironment.h"
+
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -35,17 +37,8 @@ double steadyNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-double loadAverage() {
-  std::ifstream load("/proc/loadavg");
-  double one = 0.0;
-  load >> one;
-  return one;
-}
-
-double envSeconds(const char* name, double fallback) {
-  const char* value = std::getenv(name);
-  return value && std::atof(value) > 0.0 ? std::atof(value) : fallback;
-}
+using pamc::bench::envSeconds;
+using pamc::bench::loadAverage;
 
 // 100 Hz joint states of a slow sweep, on the steady clock.
 class SweepingRobot final : public Robot {

@@ -18,6 +18,8 @@
 
 #include "DeadmanHolder.h"
 
+#include "BenchEnvironment.h"
+
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -43,17 +45,8 @@ double residentMiB() {
   return 0.0;
 }
 
-double loadAverage() {
-  std::ifstream load("/proc/loadavg");
-  double one = 0.0;
-  load >> one;
-  return one;
-}
-
-double envSeconds(const char* name, double fallback) {
-  const char* value = std::getenv(name);
-  return value && std::atof(value) > 0.0 ? std::atof(value) : fallback;
-}
+using pamc::bench::envSeconds;
+using pamc::bench::loadAverage;
 
 // Latencies in 10 us bins up to 200 ms, allocated up front, so the bench's own bookkeeping does
 // not grow the resident memory it measures.

@@ -28,6 +28,36 @@ void setNoDelay(int fd) {
 }
 std::string errnoText() { return std::strerror(errno); }
 
+// The first of host:port's addresses (of socktype) on which a non-blocking socket is made and
+// connect(socket, address, service) succeeds, each tried in turn; an invalid Socket with error
+// saying why the last one failed (connect sets it) when none does.
+template <class Connect>
+Socket firstAddress(const std::string& host, std::uint16_t port, int socktype, std::string& error, Connect connect) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = socktype;
+  addrinfo* found = nullptr;
+  const std::string service = std::to_string(port);
+  if (const int rc = ::getaddrinfo(host.c_str(), service.c_str(), &hints, &found); rc != 0) {
+    error = "cannot resolve " + host + ": " + ::gai_strerror(rc);
+    return {};
+  }
+  error = "no address for " + host;
+  Socket connected;
+  for (addrinfo* a = found; a && !connected.valid(); a = a->ai_next) {
+    Socket s(::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol));
+    if (!s.valid()) {
+      error = "socket: " + errnoText();
+      continue;
+    }
+    makeNonBlocking(s.fd());
+    if (connect(s, *a, service)) connected = std::move(s);
+  }
+  ::freeaddrinfo(found);
+  if (connected.valid()) error.clear();
+  return connected;
+}
+
 }  // namespace
 
 Socket& Socket::operator=(Socket&& other) noexcept {
@@ -50,49 +80,27 @@ void Socket::close() {
 }
 
 Socket connectTcp(const std::string& host, std::uint16_t port, double timeout_s, std::string& error) {
-  addrinfo hints{};
-  hints.ai_family = AF_UNSPEC;
-  hints.ai_socktype = SOCK_STREAM;
-  addrinfo* found = nullptr;
-  const std::string service = std::to_string(port);
-  if (const int rc = ::getaddrinfo(host.c_str(), service.c_str(), &hints, &found); rc != 0) {
-    error = "cannot resolve " + host + ": " + ::gai_strerror(rc);
-    return {};
-  }
-  error = "no address for " + host;
-  for (addrinfo* a = found; a; a = a->ai_next) {
-    Socket s(::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol));
-    if (!s.valid()) {
-      error = "socket: " + errnoText();
-      continue;
-    }
-    makeNonBlocking(s.fd());
+  return firstAddress(host, port, SOCK_STREAM, error, [&](const Socket& s, const addrinfo& a, const std::string& service) {
     setNoDelay(s.fd());
-    if (::connect(s.fd(), a->ai_addr, a->ai_addrlen) != 0) {
-      if (errno != EINPROGRESS) {
-        error = "connect to " + host + ":" + service + ": " + errnoText();
-        continue;
-      }
-      pollfd p{s.fd(), POLLOUT, 0};
-      const int ready = ::poll(&p, 1, static_cast<int>(timeout_s * 1000));
-      if (ready <= 0) {
-        error = "connect to " + host + ":" + service + ": timed out";
-        continue;
-      }
-      int so_error = 0;
-      socklen_t len = sizeof so_error;
-      ::getsockopt(s.fd(), SOL_SOCKET, SO_ERROR, &so_error, &len);
-      if (so_error != 0) {
-        error = "connect to " + host + ":" + service + ": " + std::strerror(so_error);
-        continue;
-      }
+    if (::connect(s.fd(), a.ai_addr, a.ai_addrlen) == 0) return true;
+    if (errno != EINPROGRESS) {
+      error = "connect to " + host + ":" + service + ": " + errnoText();
+      return false;
     }
-    ::freeaddrinfo(found);
-    error.clear();
-    return s;
-  }
-  ::freeaddrinfo(found);
-  return {};
+    pollfd p{s.fd(), POLLOUT, 0};
+    if (::poll(&p, 1, static_cast<int>(timeout_s * 1000)) <= 0) {
+      error = "connect to " + host + ":" + service + ": timed out";
+      return false;
+    }
+    int so_error = 0;
+    socklen_t len = sizeof so_error;
+    ::getsockopt(s.fd(), SOL_SOCKET, SO_ERROR, &so_error, &len);
+    if (so_error != 0) {
+      error = "connect to " + host + ":" + service + ": " + std::strerror(so_error);
+      return false;
+    }
+    return true;
+  });
 }
 
 Socket listenTcp(const std::string& host, std::uint16_t port, std::string& error) {
@@ -136,33 +144,11 @@ Socket acceptTcp(const Socket& listener) {
 }
 
 Socket connectUdp(const std::string& host, std::uint16_t port, std::string& error) {
-  addrinfo hints{};
-  hints.ai_family = AF_UNSPEC;
-  hints.ai_socktype = SOCK_DGRAM;
-  addrinfo* found = nullptr;
-  const std::string service = std::to_string(port);
-  if (const int rc = ::getaddrinfo(host.c_str(), service.c_str(), &hints, &found); rc != 0) {
-    error = "cannot resolve " + host + ": " + ::gai_strerror(rc);
-    return {};
-  }
-  error = "no address for " + host;
-  for (addrinfo* a = found; a; a = a->ai_next) {
-    Socket s(::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol));
-    if (!s.valid()) {
-      error = "socket: " + errnoText();
-      continue;
-    }
-    makeNonBlocking(s.fd());
-    if (::connect(s.fd(), a->ai_addr, a->ai_addrlen) != 0) {
-      error = "UDP to " + host + ":" + service + ": " + errnoText();
-      continue;
-    }
-    ::freeaddrinfo(found);
-    error.clear();
-    return s;
-  }
-  ::freeaddrinfo(found);
-  return {};
+  return firstAddress(host, port, SOCK_DGRAM, error, [&](const Socket& s, const addrinfo& a, const std::string& service) {
+    if (::connect(s.fd(), a.ai_addr, a.ai_addrlen) == 0) return true;
+    error = "UDP to " + host + ":" + service + ": " + errnoText();
+    return false;
+  });
 }
 
 bool sendDatagram(const Socket& socket, std::span<const std::uint8_t> datagram, std::string& error) {
