@@ -158,7 +158,7 @@ std::string TakePlayer::play(const TakePlayOptions& options) {
     return why;
   }
   heartbeat();
-  post([this, options, name, estops = estops_.load()] {
+  post([this, options, name, estops = estop_latch_.count()] {
     if (active(phase_)) return;
     const std::optional<RobotState> state = robot_->latestState();
     const core::JointVector q = jointsOf(*state);
@@ -169,8 +169,7 @@ std::string TakePlayer::play(const TakePlayOptions& options) {
       return;
     }
     governor_.arm(q);
-    armed_estops_ = estops;
-    if (estops == estops_.load()) robot_->enableStreaming();
+    if (estop_latch_.rearm(estops)) robot_->enableStreaming();
     governor_.setReducedSpeed(true);
     governor_.engage(core::TeleopMode::Relative, 1.0);
     options_ = options;
@@ -193,7 +192,7 @@ void TakePlayer::stopPlay(const std::string& why) {
 }
 
 void TakePlayer::emergencyStop() {
-  estops_.fetch_add(1);                     // latched first: no target is streamed from here on
+  estop_latch_.latch();                     // latched first: no target is streamed from here on
   robot_->stopMotion(StopKind::Immediate);  // then the stop, from the caller's thread
   record(EventKind::EStop, "emergency stop (take)");
   post([this] {
@@ -410,7 +409,7 @@ void TakePlayer::cycle() {
     last_command_t_ = now;
   }
   // The e-stop latch is checked immediately before the send.
-  if (out.joints && estops_.load() == armed_estops_) {
+  if (out.joints && estop_latch_.open()) {
     const std::vector<double> joints(out.joints->data(), out.joints->data() + out.joints->size());
     if (robot_->streamJoints(joints)) last_ack_s_ = now;
     ++streamed_;

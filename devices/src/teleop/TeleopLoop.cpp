@@ -126,7 +126,7 @@ void TeleopLoop::setTargetObserver(std::function<void(double t_s, const core::Jo
 void TeleopLoop::arm() {
   // The e-stops counted when the operator asked: an e-stop pressed after this call is never
   // undone by it, whenever the loop thread gets to it.
-  post([this, estops = estops_.load()](core::SafetyGovernor& g) {
+  post([this, estops = estop_latch_.count()](core::SafetyGovernor& g) {
     const std::optional<RobotState> state = robot_->latestState();
     arm_refusal_.reset();
     if (!state) {
@@ -140,8 +140,7 @@ void TeleopLoop::arm() {
       return;
     }
     g.arm(jointsOf(*state));
-    armed_estops_ = estops;
-    if (estops == estops_.load()) robot_->enableStreaming();
+    if (estop_latch_.rearm(estops)) robot_->enableStreaming();
     record(EventKind::Arm, "armed");
   });
 }
@@ -184,7 +183,7 @@ void TeleopLoop::setReducedSpeed(bool on) {
 }
 
 void TeleopLoop::emergencyStop() {
-  estops_.fetch_add(1);                      // latched first: no target is streamed from here on
+  estop_latch_.latch();                      // latched first: no target is streamed from here on
   robot_->stopMotion(StopKind::Immediate);   // then the stop, from the caller's thread
   record(EventKind::EStop, "emergency stop");
   post([this](core::SafetyGovernor& g) {
@@ -347,7 +346,7 @@ void TeleopLoop::cycle(std::vector<QueuedFrame>& frames) {
   // Streamed on a fixed cadence (the first cycle at or after each deadline), so the robot gets
   // its full rate although cycles come at the tracker's period, not a divisor of the robot's.
   // The e-stop latch is checked immediately before the send.
-  if (out.joints && now >= next_stream_s_ && estops_.load() == armed_estops_) {
+  if (out.joints && now >= next_stream_s_ && estop_latch_.open()) {
     const std::vector<double> target(out.joints->data(), out.joints->data() + out.joints->size());
     const bool accepted = robot_->streamJoints(target);
     if (accepted) last_ack_s_ = now;

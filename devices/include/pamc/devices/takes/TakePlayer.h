@@ -34,6 +34,7 @@
 #include "pamc/devices/Clock.h"
 #include "pamc/devices/EventLog.h"
 #include "pamc/devices/Robot.h"
+#include "pamc/devices/teleop/EstopLatch.h"
 #include "pamc/devices/teleop/TeleopLoop.h"
 
 #include <atomic>
@@ -145,7 +146,7 @@ class TakePlayer {
   core::SafetyGovernor governor_;  // the player thread's
 
   std::atomic<double> heartbeat_s_{-1e300};
-  std::atomic<std::uint64_t> estops_{0};
+  EstopLatch estop_latch_;
 
   mutable std::mutex mutex_;  // guards what follows
   std::condition_variable wake_;
@@ -160,7 +161,6 @@ class TakePlayer {
   // Player-thread state.
   TakePhase phase_ = TakePhase::Idle;
   TakePlayOptions options_;
-  std::uint64_t armed_estops_ = ~std::uint64_t{0};
   std::optional<core::TakePath> to_start_;
   double phase_t0_ = 0.0;       // when the current phase began
   double still_since_ = -1.0;   // settling: since when the robot is within tolerance

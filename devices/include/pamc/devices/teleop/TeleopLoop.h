@@ -41,6 +41,7 @@
 #include "pamc/devices/EventLog.h"
 #include "pamc/devices/Robot.h"
 #include "pamc/devices/Tracker.h"
+#include "pamc/devices/teleop/EstopLatch.h"
 
 #include <atomic>
 #include <condition_variable>
@@ -176,9 +177,9 @@ class TeleopLoop {
   ClockOffset robot_clock_;
 
   // Set from any thread without the lock: the dead-man's last refresh on the loop's clock, and
-  // the count of emergency stops (a target is streamed only while it equals armed_estops_).
+  // the e-stop latch (a target is streamed only while it is open).
   std::atomic<double> heartbeat_s_{-1e300};
-  std::atomic<std::uint64_t> estops_{0};
+  EstopLatch estop_latch_;
 
   mutable std::mutex mutex_;       // guards everything below
   std::condition_variable wake_;
@@ -198,7 +199,6 @@ class TeleopLoop {
   // Loop-thread state.
   std::vector<Action> actions_now_;
   std::vector<QueuedFrame> frames_now_;
-  std::uint64_t armed_estops_ = ~std::uint64_t{0};  // estops_ when last armed; none yet
   std::optional<std::string> arm_refusal_;         // why the last arm() was refused
   core::ReferenceFilter reference_filter_;
   ClockOffset tracker_clock_;
