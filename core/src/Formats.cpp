@@ -23,8 +23,7 @@ using namespace json_reading;
 // {"position_mm": x, "rotation_deg": y}: both keys required, finite and not negative, no others.
 PoseTolerance toleranceFromJson(const json& value, const std::string& where) {
   if (!value.is_object()) reject(where, "expected an object {\"position_mm\", \"rotation_deg\"}, got " + shown(value));
-  for (const auto& [key, ignored] : value.items())
-    if (key != "position_mm" && key != "rotation_deg") reject(child(where, key), "unknown key");
+  rejectUnknownKeys(value, {"position_mm", "rotation_deg"}, where);
   const auto nonNegative = [&](const char* key) {
     const std::string at = child(where, key);
     const double x = finiteNumber(member(value, key, where), at);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <set>
 #include <string>
 
 namespace pamc::core::json_reading {
@@ -58,6 +59,13 @@ inline std::string expectFormat(const json& doc, const char* format, const std::
   if (found != format)
     reject(child(top, "format"), "expected \"" + std::string(format) + "\", got \"" + found + "\"");
   return top;
+}
+
+// Every key of object must be one of known: "<where>.<key>: unknown key" otherwise, so a typo
+// never silently falls back to a default.
+inline void rejectUnknownKeys(const json& object, const std::set<std::string>& known, const std::string& where) {
+  for (const auto& [key, value] : object.items())
+    if (!known.contains(key)) reject(child(where, key), "unknown key");
 }
 
 }  // namespace pamc::core::json_reading

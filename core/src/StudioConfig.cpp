@@ -54,11 +54,6 @@ constexpr double kRobotPoseMinMm = 0.01, kRobotPoseMaxMm = 100.0;
 constexpr double kRobotPoseMinDeg = 0.1, kRobotPoseMaxDeg = 45.0;
 constexpr double kCrbmMaxMm = 10.0, kCrbmMaxDeg = 10.0;
 
-void rejectUnknownKeys(const json& object, const std::set<std::string>& known, const std::string& where) {
-  for (const auto& [key, value] : object.items())
-    if (!known.contains(key)) reject(child(where, key), "unknown key");
-}
-
 double inRange(const json& value, const std::string& where, double min, double max) {
   const double x = finiteNumber(value, where);
   if (x < min || x > max)

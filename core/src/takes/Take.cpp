@@ -29,11 +29,6 @@ std::string at(const std::string& where, std::size_t index, const char* key = nu
   return location;
 }
 
-void rejectUnknown(const json& object, const std::set<std::string>& known, const std::string& where) {
-  for (const auto& [key, ignored] : object.items())
-    if (!known.contains(key)) reject(child(where, key), "unknown key");
-}
-
 std::string_view interpolationName(TakeInterpolation interpolation) {
   return interpolation == TakeInterpolation::Smooth ? "smooth" : "linear";
 }
@@ -68,7 +63,7 @@ void validateTake(const Take& take, const std::string& where) {
 
 Take takeFromJson(const json& doc, const std::string& source) {
   const std::string top = expectFormat(doc, kTakeFormat, source);
-  rejectUnknown(doc, {"format", "robot_model", "name", "created", "interpolation", "points"}, top);
+  rejectUnknownKeys(doc, {"format", "robot_model", "name", "created", "interpolation", "points"}, top);
   Take take;
   take.robot_model = text(member(doc, "robot_model", top), child(top, "robot_model"));
   if (doc.contains("name")) take.name = text(doc["name"], child(top, "name"));
@@ -85,7 +80,7 @@ Take takeFromJson(const json& doc, const std::string& source) {
     const json& p = points[i];
     const std::string where = at(top, i);
     if (!p.is_object()) reject(where, "expected an object {\"t\", \"joints_deg\"}, got " + shown(p));
-    rejectUnknown(p, {"t", "joints_deg"}, where);
+    rejectUnknownKeys(p, {"t", "joints_deg"}, where);
     TakePoint point;
     point.t_s = finiteNumber(member(p, "t", where), at(top, i, "t"));
     const json& joints = member(p, "joints_deg", where);
