@@ -393,4 +393,12 @@ Take smoothTake(const std::vector<TakePoint>& keyframes, const SerialChain& chai
   throw InputError("keyframes: no timing keeps the caps (the camera's caps are zero?)");
 }
 
+std::string_view keyframePathName(KeyframePath path) { return path == KeyframePath::Camera ? "camera" : "joint"; }
+
+Take keyframedTake(const std::vector<TakePoint>& keyframes, KeyframePath path, const SerialChain& chain,
+                   const TakeCaps& caps, const Pose& X_FT, double headroom) {
+  if (path == KeyframePath::Camera) throw InputError("keyframes: the camera-space path is not built yet");
+  return smoothTake(keyframes, chain, caps, X_FT, headroom);
+}
+
 }  // namespace pamc::core

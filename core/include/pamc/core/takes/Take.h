@@ -139,4 +139,18 @@ TakeFigures takeFigures(const Take& take, const SerialChain& chain, const TakeCa
 Take smoothTake(const std::vector<TakePoint>& keyframes, const SerialChain& chain, const TakeCaps& caps,
                 const Pose& X_FT, double headroom = 0.9);
 
+// How a keyframed take joins its keyframes (the operator's choice, shown in the Takes panel):
+//  - Joint: smoothTake, a C2 spline through the postures in joint space (each joint moves
+//    smoothly; the camera's path between keyframes is whatever the arm's motion makes it);
+//  - Camera: the camera T moves along a C2 path through the keyframes' camera poses (positions on
+//    a spline, orientations along one), at rest at both ends; its postures come from the inverse
+//    kinematics in the first keyframe's arm configuration, sampled densely and joined by
+//    smoothTake, so the same timing rules and caps hold. Throws InputError when a keyframe lies
+//    on another arm configuration or the path passes near a singular posture, naming the
+//    keyframe or the time.
+enum class KeyframePath { Joint, Camera };
+std::string_view keyframePathName(KeyframePath path);  // "joint", "camera"
+Take keyframedTake(const std::vector<TakePoint>& keyframes, KeyframePath path, const SerialChain& chain,
+                   const TakeCaps& caps, const Pose& X_FT, double headroom = 0.9);
+
 }  // namespace pamc::core
