@@ -310,8 +310,6 @@ json studioConfigToJson(const StudioConfig& config) {
 StudioConfig readStudioConfig(const std::filesystem::path& path) {
   StudioConfig config = studioConfigFromJson(readJsonFile(path), path.string());
   config.folder = path.parent_path();
-  if (config.robot_urdf && config.robot_urdf->is_relative())
-    config.robot_urdf = (path.parent_path() / *config.robot_urdf).lexically_normal();
   return config;
 }
 
@@ -319,16 +317,15 @@ void writeStudioConfig(const std::filesystem::path& path, const StudioConfig& co
   writeFileAtomically(path, studioConfigToJson(config).dump(1) + "\n");
 }
 
-std::filesystem::path bodyGeometryPath(const StudioConfig& config, const std::string& path) {
-  const std::filesystem::path written(path);
-  return written.is_relative() ? config.folder / written : written;
+std::filesystem::path configFilePath(const StudioConfig& config, const std::filesystem::path& written) {
+  return written.is_relative() ? (config.folder / written).lexically_normal() : written;
 }
 
 BodyGeometries readBodyGeometries(const StudioConfig& config) {
   BodyGeometries result;
   for (const auto& [body, path] : config.body_geometry) {
     try {
-      result.bodies.emplace(body, readGeometryIni(bodyGeometryPath(config, path)));
+      result.bodies.emplace(body, readGeometryIni(configFilePath(config, path)));
     } catch (const std::exception& e) {
       result.errors.push_back("body_geometry." + body + ": " + e.what());
     }

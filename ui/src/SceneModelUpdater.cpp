@@ -76,7 +76,7 @@ void SceneModelUpdater::loadUrdf() {
   model_->setRobotVisuals({});
   if (!config_.robot_urdf || !chain_) return;
   try {
-    devices::UrdfArm arm = devices::UrdfArm::load(*config_.robot_urdf);
+    devices::UrdfArm arm = devices::UrdfArm::load(core::configFilePath(config_, *config_.robot_urdf));
     std::vector<std::string> unreadable;
     for (const devices::UrdfVisual& v : arm.visuals()) {
       if (v.kind != devices::UrdfVisual::Kind::Mesh) continue;

@@ -449,7 +449,7 @@ void Studio::editConfig() {
         throw core::InputError(source + ": not valid JSON: " + e.what());
       }
       core::StudioConfig config = core::studioConfigFromJson(doc, source);
-      config.folder = config_.folder;  // body_geometry paths stay relative to the opened file
+      config.folder = config_.folder;  // body_geometry and robot_urdf paths stay relative to the opened file
       if (!core::robotModelByName(config.robot_model))
         throw core::InputError(source + ": robot_model: unknown model \"" + config.robot_model + "\"");
       setConfig(config);

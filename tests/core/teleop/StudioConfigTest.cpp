@@ -271,8 +271,8 @@ TEST(StudioConfig, BodyGeometryParsesAndRoundTripsThePathsAsWritten) {
   const StudioConfig back = readStudioConfig(dir / "studio.json");
   EXPECT_EQ(back.body_geometry, c.body_geometry);
   EXPECT_EQ(back.folder, dir);
-  EXPECT_EQ(bodyGeometryPath(back, "geometry/crbm.ini"), dir / "geometry/crbm.ini");
-  EXPECT_EQ(bodyGeometryPath(back, "/opt/studio/wand.ini"), std::filesystem::path("/opt/studio/wand.ini"));
+  EXPECT_EQ(configFilePath(back, "geometry/crbm.ini"), dir / "geometry/crbm.ini");
+  EXPECT_EQ(configFilePath(back, "/opt/studio/wand.ini"), std::filesystem::path("/opt/studio/wand.ini"));
   std::filesystem::remove_all(dir);
 }
 
@@ -323,17 +323,21 @@ TEST(StudioConfig, RobotUrdfRoundTripsAndResolvesAgainstTheFilesFolder) {
   ASSERT_TRUE(parsed.robot_urdf.has_value());
   EXPECT_EQ(parsed.robot_urdf->string(), "arm/rm65.urdf");
   EXPECT_EQ(studioConfigToJson(parsed).at("robot_urdf"), "arm/rm65.urdf");
-  // Through a file: a relative path is taken from the file's folder, an absolute one as given.
+  // Through a file: kept as written (so writing it back keeps it relative); a relative path
+  // resolves against the file's folder, an absolute one is taken as given.
   const std::filesystem::path folder =
       std::filesystem::temp_directory_path() / ("pamc-studio-urdf-" + std::to_string(::getpid()));
   std::filesystem::create_directories(folder);
   StudioConfig config;
   config.robot_urdf = "arm/../arm/rm65.urdf";
   writeStudioConfig(folder / "studio.json", config);
-  EXPECT_EQ(readStudioConfig(folder / "studio.json").robot_urdf, (folder / "arm/rm65.urdf").lexically_normal());
+  const StudioConfig relative = readStudioConfig(folder / "studio.json");
+  EXPECT_EQ(relative.robot_urdf, std::filesystem::path("arm/../arm/rm65.urdf"));
+  EXPECT_EQ(configFilePath(relative, *relative.robot_urdf), (folder / "arm/rm65.urdf").lexically_normal());
   config.robot_urdf = "/opt/robots/rm65.urdf";
   writeStudioConfig(folder / "studio.json", config);
-  EXPECT_EQ(readStudioConfig(folder / "studio.json").robot_urdf, std::filesystem::path("/opt/robots/rm65.urdf"));
+  const StudioConfig absolute = readStudioConfig(folder / "studio.json");
+  EXPECT_EQ(configFilePath(absolute, *absolute.robot_urdf), std::filesystem::path("/opt/robots/rm65.urdf"));
   std::filesystem::remove_all(folder);
 }
 

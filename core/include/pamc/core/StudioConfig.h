@@ -47,17 +47,16 @@ struct StudioConfig {
   std::optional<PoseTolerance> crbm_tolerance;
   // outputs.freed: where and how the camera pose goes out as FreeD D1.
   FreedOutputConfig freed;
+  // Paths in the file (body_geometry, robot_urdf) are kept as written, so that writing the
+  // configuration back keeps them; configFilePath() resolves one against `folder` when relative.
   // body_geometry: tracker body name (any body, not only the three above) -> the path of its
-  // marker geometry INI, as written in the file (relative paths resolve against `folder`). The 3D
-  // view draws those bodies with the INI's markers.
+  // marker geometry INI. The 3D view draws those bodies with the INI's markers.
   std::map<std::string, std::string> body_geometry;
-  // The folder of the file the configuration was read from (readStudioConfig); not written.
-  // Empty: relative body_geometry paths resolve against the working directory.
-  std::filesystem::path folder;
-  // A URDF the 3D view draws the arm from (robot_urdf), when given. readStudioConfig resolves a
-  // relative path against the configuration file's folder; studioConfigFromJson keeps it as
-  // written.
+  // A URDF the 3D view draws the arm from (robot_urdf), when given.
   std::optional<std::filesystem::path> robot_urdf;
+  // The folder of the file the configuration was read from (readStudioConfig); not written.
+  // Empty: relative paths resolve against the working directory.
+  std::filesystem::path folder;
 };
 
 StudioConfig studioConfigFromJson(const nlohmann::json& doc, const std::string& source);
@@ -65,9 +64,9 @@ nlohmann::json studioConfigToJson(const StudioConfig& config);
 StudioConfig readStudioConfig(const std::filesystem::path& path);
 void writeStudioConfig(const std::filesystem::path& path, const StudioConfig& config);
 
-// Where the geometry INI of a body_geometry entry is: the path as written, against config.folder
-// when relative.
-std::filesystem::path bodyGeometryPath(const StudioConfig& config, const std::string& path);
+// Where a file the configuration names is: the path as written, against config.folder when
+// relative.
+std::filesystem::path configFilePath(const StudioConfig& config, const std::filesystem::path& written);
 
 // The marker layouts body_geometry names, read from their INI files. A file that is missing or
 // bad leaves its body out and adds an error naming the key and the file
