@@ -11,6 +11,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
+#include <utility>
 
 namespace pamc::core {
 namespace {
@@ -57,14 +59,14 @@ Pose dhLink(const DhJoint& j, double q) {
   return X;
 }
 
-// Distance between the segments p0-p1 and q0-q1 (closest points by clamped parameters, after
-// Ericson, Real-Time Collision Detection, 5.1.9).
-double segmentDistance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
+// The closest points of the segments p0-p1 and q0-q1, in that order (by clamped parameters,
+// after Ericson, Real-Time Collision Detection, 5.1.9).
+std::pair<Vector3d, Vector3d> segmentClosest(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
   constexpr double kTiny = 1e-12;
   const Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
-  if (a <= kTiny && e <= kTiny) return r.norm();
+  if (a <= kTiny && e <= kTiny) return {p0, q0};
   if (a <= kTiny) {
     t = std::clamp(f / e, 0.0, 1.0);
   } else {
@@ -84,7 +86,12 @@ double segmentDistance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q
       }
     }
   }
-  return (p0 + s * d1 - (q0 + t * d2)).norm();
+  return {p0 + s * d1, q0 + t * d2};
+}
+
+double segmentDistance(const Vector3d& p0, const Vector3d& p1, const Vector3d& q0, const Vector3d& q1) {
+  const auto [on_p, on_q] = segmentClosest(p0, p1, q0, q1);
+  return (on_p - on_q).norm();
 }
 
 // A lower bound on the distance from the points' bounding box to the centred box of half
@@ -116,6 +123,21 @@ double signedDistance(const fcl::CollisionGeometryd& a, const Pose& X_Ba, const 
   fcl::DistanceResultd overlap;
   fcl::distance(&a, X_Ba, &b, X_Bb, penetrationRequest(), overlap);
   return std::min(overlap.min_distance, 0.0);
+}
+
+// The closest points of two convex FCL shapes placed in B (the deepest ones when they overlap).
+std::pair<Vector3d, Vector3d> closestPoints(const fcl::CollisionGeometryd& a, const Pose& X_Ba, const fcl::CollisionGeometryd& b,
+                                            const Pose& X_Bb) {
+  // As signedDistance: FCL's GJK while apart, libccd's EPA for an overlap.
+  static const fcl::DistanceRequestd separated(true, false, 0.0, 0.0, 1e-6, fcl::GST_INDEP);
+  static const fcl::DistanceRequestd overlap(true, true, 0.0, 0.0, 1e-6, fcl::GST_LIBCCD);
+  fcl::DistanceResultd result;
+  fcl::distance(&a, X_Ba, &b, X_Bb, separated, result);
+  if (result.min_distance < 0.0) {
+    result = fcl::DistanceResultd();
+    fcl::distance(&a, X_Ba, &b, X_Bb, overlap, result);
+  }
+  return {result.nearest_points[0], result.nearest_points[1]};
 }
 
 std::string quoted(const std::string& name) { return "\"" + name + "\""; }
@@ -264,6 +286,46 @@ struct CollisionModel::Impl {
     const double d = minimum(q, which);
     return {d, which >= 0 ? names[static_cast<std::size_t>(which)] : std::string()};
   }
+
+  // The points, on the first body and on the second of the pair named `which`, at posture p.
+  std::pair<Vector3d, Vector3d> pointsOf(const Posture& p, int which) const {
+    const auto on = [](const std::vector<Pair>& pairs, int name) -> const Pair* {
+      for (const Pair& pair : pairs)
+        if (pair.name == name) return &pair;
+      return nullptr;
+    };
+    const auto lowest = [&](const Vector3d& point, double below) {
+      const Vector3d on_body = point - Vector3d(0.0, 0.0, below);
+      return std::pair{on_body, Vector3d(on_body.x(), on_body.y(), limits.floor_z_mm)};
+    };
+    if (const Pair* s = on(link_pairs, which)) {
+      const auto i = static_cast<std::size_t>(s->body), j = static_cast<std::size_t>(s->other);
+      const auto [c_i, c_j] = segmentClosest(p.a[i], p.b[i], p.a[j], p.b[j]);
+      const Vector3d gap = c_j - c_i;
+      const Vector3d direction = gap.norm() > 1e-9 ? Vector3d(gap.normalized()) : Vector3d::UnitZ();
+      return {c_i + links[i].radius * direction, c_j - links[j].radius * direction};
+    }
+    if (const Pair* f = on(floor_links, which)) {
+      const auto i = static_cast<std::size_t>(f->body);
+      return lowest(p.a[i].z() <= p.b[i].z() ? p.a[i] : p.b[i], links[i].radius);
+    }
+    if (which == camera_floor_name)
+      return lowest(*std::min_element(p.camera_corners.begin(), p.camera_corners.end(),
+                                      [](const Vector3d& a, const Vector3d& b) { return a.z() < b.z(); }),
+                    0.0);
+    if (const Pair* c = on(camera_links, which))
+      return closestPoints(camera_shape, p.X_B_camera, links[static_cast<std::size_t>(c->body)].shape, capsulePose(p, c->body));
+    if (const Pair* k = on(keep_out_links, which)) {
+      const auto [on_box, on_link] = closestPoints(keep_out[static_cast<std::size_t>(k->other)].shape,
+                                                   keep_out[static_cast<std::size_t>(k->other)].X_BBox,
+                                                   links[static_cast<std::size_t>(k->body)].shape, capsulePose(p, k->body));
+      return {on_link, on_box};  // named "<link> and keep-out ..."
+    }
+    const Pair* k = on(keep_out_camera, which);
+    const auto [on_box, on_camera] = closestPoints(keep_out[static_cast<std::size_t>(k->other)].shape,
+                                                   keep_out[static_cast<std::size_t>(k->other)].X_BBox, camera_shape, p.X_B_camera);
+    return {on_camera, on_box};  // named "camera volume and keep-out ..."
+  }
 };
 
 CollisionModel::CollisionModel(const SerialChain& chain, const SafetyLimits& limits, const Pose& X_WB, const Pose& X_FT)
@@ -394,6 +456,20 @@ CollisionModel& CollisionModel::operator=(CollisionModel&&) noexcept = default;
 Clearance CollisionModel::clearance(const JointVector& q) const {
   impl_->requireJoints(q);
   return impl_->clearanceAt(q);
+}
+
+ClearancePoints CollisionModel::clearancePoints(const JointVector& q) const {
+  const Impl& m = *impl_;
+  m.requireJoints(q);
+  Impl::Posture p;
+  m.place(q, p);
+  int which = -1;
+  ClearancePoints result;
+  result.clearance.distance_mm = m.minimum(p, which);
+  if (which < 0) return result;
+  result.clearance.between = m.names[static_cast<std::size_t>(which)];
+  std::tie(result.first_mm, result.second_mm) = m.pointsOf(p, which);
+  return result;
 }
 
 std::optional<PathBlock> CollisionModel::checkJointPath(const JointVector& q_from, const JointVector& q_to) const {

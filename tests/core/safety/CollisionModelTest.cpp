@@ -12,6 +12,8 @@
 #include "JointSamples.h"
 
 #include <cmath>
+#include <map>
+#include <random>
 
 using namespace pamc::core;
 
@@ -314,4 +316,41 @@ TEST(CollisionModel, RefusesWhatItCannotModel) {
                InputError);
   const SerialChain other("scara", {DhJoint{0, 0, 100, 0, -1, 1, 1}, DhJoint{200, 0, 0, 0, -1, 1, 1}});
   EXPECT_THROW(CollisionModel(other, SafetyLimits{}, Pose::Identity(), cameraMount()), InputError);
+}
+
+TEST(CollisionModel, TheClearancePointsSpanTheDistanceOnTheNamedBodies) {
+  // The shelf over the elbow: the upper arm's top and the shelf's underside, straight above.
+  const CollisionModel shelf(rm65b(), withBox(shelfAboveTheElbow(30.0)), Pose::Identity(), cameraMount());
+  const ClearancePoints above = shelf.clearancePoints(kElbowUp);
+  EXPECT_EQ(above.clearance.between, "upper arm and keep-out \"shelf\"");
+  EXPECT_NEAR((above.second_mm - above.first_mm).norm(), 30.0, 1e-3);
+  EXPECT_NEAR(above.second_mm.z() - above.first_mm.z(), 30.0, 1e-3);
+  EXPECT_NEAR(above.second_mm.z(), shelfAboveTheElbow(30.0).min_mm.z(), 1e-3);
+
+  // Every kind of pair over random postures (a pillar, the floor, the arm itself, the camera):
+  // where the bodies are apart, the points are the clearance apart, the floor's on the floor.
+  SafetyLimits limits;
+  limits.keep_out.push_back({"pillar", KeepOutBox::Frame::Base, {250, -400, -300}, {450, -200, 900}});
+  limits.floor_z_mm = -150.0;
+  const CollisionModel model(rm65b(), limits, Pose::Identity(), cameraMount());
+  std::mt19937_64 rng(11);
+  std::map<std::string, int> kinds;
+  for (int n = 0; n < 3000; ++n) {
+    const JointVector q = pamc::testing::randomJoints(rm65b(), rng);
+    const ClearancePoints p = model.clearancePoints(q);
+    const Clearance c = model.clearance(q);
+    ASSERT_EQ(p.clearance.between, c.between);
+    ASSERT_DOUBLE_EQ(p.clearance.distance_mm, c.distance_mm);
+    if (c.distance_mm <= 0.0) continue;
+    const std::string kind = c.between.find("keep-out") != std::string::npos ? "box"
+                             : c.between.find("floor") != std::string::npos  ? "floor"
+                             : c.between.find("camera") != std::string::npos ? "camera"
+                                                                              : "links";
+    ++kinds[kind];
+    ASSERT_NEAR((p.second_mm - p.first_mm).norm(), c.distance_mm, 1e-3) << c.between << " at n = " << n;
+    if (kind == "floor") {
+      ASSERT_NEAR(p.second_mm.z(), limits.floor_z_mm, 1e-9) << c.between;
+    }
+  }
+  for (const char* kind : {"box", "floor", "camera", "links"}) EXPECT_GT(kinds[kind], 0) << kind << " never closest";
 }

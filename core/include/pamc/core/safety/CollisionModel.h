@@ -43,6 +43,14 @@ struct Clearance {
   std::string between;  // the two bodies, e.g. "forearm and keep-out \"tracker stand\""
 };
 
+// The smallest clearance at a posture and where it is: the closest point on each of the two
+// bodies, in B, in the order Clearance::between names them (the floor's point, or a keep-out
+// box's, second). Where the bodies overlap, the two points span the deepest overlap.
+struct ClearancePoints {
+  Clearance clearance;
+  Eigen::Vector3d first_mm = Eigen::Vector3d::Zero(), second_mm = Eigen::Vector3d::Zero();
+};
+
 // A segment with a radius, in the base frame B: how a link is modelled (and drawn).
 struct Capsule {
   std::string name;  // "upper arm", "forearm", ...
@@ -76,6 +84,9 @@ class CollisionModel {
 
   // Throws InputError when q has the wrong number of joints.
   Clearance clearance(const JointVector& q) const;
+  // The same, with the two closest points (for drawing; dearer than clearance() where the
+  // closest pair involves a box).
+  ClearancePoints clearancePoints(const JointVector& q) const;
   // The first posture on the straight joint-space move q_from -> q_to where the clearance falls
   // below min_clearance_mm (sampled so that no point of the arm moves more than 5 mm between
   // checks, then narrowed down to a fraction of a millimetre), or nullopt when the whole move is
