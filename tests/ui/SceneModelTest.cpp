@@ -150,13 +150,20 @@ TEST(SceneModel, RejectsAnInvertedKeepOutBoxNamingIt) {
 TEST(SceneModel, ClearanceSignalsOnlyWhenItChanges) {
   SceneModel model;
   QSignalSpy spy(&model, &SceneModel::changed);
-  model.setClearance(core::Clearance{84.0, "forearm and keep-out \"lamp\""});
-  model.setClearance(core::Clearance{84.0, "forearm and keep-out \"lamp\""});
+  const core::ClearancePoints lamp{{84.0, "forearm and keep-out \"lamp\""}, {300, 0, 400}, {300, 0, 484}};
+  model.setClearance(lamp);
+  model.setClearance(lamp);
   EXPECT_EQ(spy.count(), 1);
   ASSERT_TRUE(model.clearance());
-  EXPECT_EQ(model.clearance()->between, "forearm and keep-out \"lamp\"");
-  model.setClearance(std::nullopt);
+  EXPECT_EQ(model.clearance()->clearance.between, "forearm and keep-out \"lamp\"");
+  // The same distance between other points (the arm slid along the lamp) is a change.
+  core::ClearancePoints slid = lamp;
+  slid.first_mm.x() += 10.0;
+  slid.second_mm.x() += 10.0;
+  model.setClearance(slid);
   EXPECT_EQ(spy.count(), 2);
+  model.setClearance(std::nullopt);
+  EXPECT_EQ(spy.count(), 3);
 }
 
 TEST(SceneModel, BodyVisibilityChangesSignalOnlyWhenItChanges) {

@@ -414,5 +414,23 @@ TEST_F(SceneRender, SurvivesBeingMovedIntoAnotherWindow) {
   EXPECT_TRUE(close(image_.pixelColor(3, 3), background_, 2));
 }
 
+TEST_F(SceneRender, TheClearanceIsALineBetweenItsClosestPointsPlacedThroughTheBase) {
+  // Seen from the front (W's y to the right, z up): the base 200 mm up W's z; the closest
+  // points 300 mm apart along B's y, at z = 100 mm in B.
+  model_.setFrame("W", core::Pose::Identity());
+  model_.setFrame(SceneModel::kBaseFrame, translation(0, 0, 200));
+  model_.setClearance(core::ClearancePoints{{300.0, "flange and keep-out \"lamp\""}, {0, -150, 100}, {0, 150, 100}});
+  view_->setCameraPreset(CameraPreset::Front);
+  render();
+  const QColor line = view_->sceneStyle().clearanceColor;
+  // Halfway between the middle (where the label is) and an end.
+  EXPECT_TRUE(colourNear(image_, at(0, -90, 300), line, 2, 20)) << "no clearance line in W at B's offset";
+  EXPECT_FALSE(colourNear(image_, at(0, -90, 100), line, 2, 20)) << "the line ignores the base pose";
+
+  model_.setClearance(std::nullopt);
+  render();
+  EXPECT_FALSE(colourNear(image_, at(0, -90, 300), line, 2, 20)) << "the line stayed";
+}
+
 }  // namespace
 }  // namespace pamc::ui

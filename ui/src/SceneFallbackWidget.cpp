@@ -94,8 +94,8 @@ void SceneFallbackWidget::refreshNow() {
                .arg(size.z(), 0, 'f', 0));
   }
   if (hasClearance) {
-    const core::Clearance& c = *model.clearance();
-    const Eigen::Vector3d at = model.frame("F") ? Eigen::Vector3d(model.frame("F")->translation()) : Eigen::Vector3d::Zero();
+    const core::Clearance& c = model.clearance()->clearance;
+    const Eigen::Vector3d at = model.X_WB() * (0.5 * (model.clearance()->first_mm + model.clearance()->second_mm));
     setRow(table_, row++, tr("clearance"), at,
            std::isfinite(c.distance_mm) ? tr("%1 mm: %2").arg(c.distance_mm, 0, 'f', 0).arg(QString::fromStdString(c.between))
                                         : tr("clear"));

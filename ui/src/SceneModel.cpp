@@ -221,9 +221,12 @@ std::vector<Eigen::Vector3d> SceneModel::keepOutCornersInWorld(const core::KeepO
   return corners;
 }
 
-void SceneModel::setClearance(std::optional<core::Clearance> clearance) {
-  const bool same = clearance.has_value() == clearance_.has_value() &&
-                    (!clearance || (clearance->distance_mm == clearance_->distance_mm && clearance->between == clearance_->between));
+void SceneModel::setClearance(std::optional<core::ClearancePoints> clearance) {
+  const auto equal = [](const core::ClearancePoints& a, const core::ClearancePoints& b) {
+    return a.clearance.distance_mm == b.clearance.distance_mm && a.clearance.between == b.clearance.between &&
+           a.first_mm == b.first_mm && a.second_mm == b.second_mm;
+  };
+  const bool same = clearance.has_value() == clearance_.has_value() && (!clearance || equal(*clearance, *clearance_));
   if (same) return;
   clearance_ = std::move(clearance);
   emit changed(ScenePart::Clearance);

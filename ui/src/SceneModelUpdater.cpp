@@ -204,7 +204,7 @@ void SceneModelUpdater::updateRobot(std::optional<core::Pose>& X_WTc) {
   // teleoperation driving it).
   const bool moving = state->moving || (teleopDriving_ && teleopDriving_());
   if (!moving || !collision_) model.setClearance(std::nullopt);
-  else if (moved || !model.clearance()) model.setClearance(collision_->clearance(q));
+  else if (moved || !model.clearance()) model.setClearance(collision_->clearancePoints(q));
   liveRobot_ = true;
 }
 

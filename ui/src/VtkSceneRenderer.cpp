@@ -413,6 +413,7 @@ struct VtkSceneRenderer::Impl {
   std::vector<Ptr<vtkActor>> planned;
   std::vector<Ptr<vtkProp>> keepOut;
   Ptr<vtkBillboardTextActor3D> clearanceLabel;
+  Ptr<vtkActor> clearanceLine;
 
   std::optional<CameraPreset> pendingPreset = CameraPreset::Front;
   std::optional<std::string> followed;
@@ -480,7 +481,7 @@ void VtkSceneRenderer::sync(const SceneModel& model) {
   if (dirty.count(ScenePart::Ghost)) d->syncGhost(model);
   if (dirty.count(ScenePart::PlannedPoses)) d->syncPlanned(model);
   if (dirty.count(ScenePart::KeepOut)) d->syncKeepOut(model);
-  // The clearance label sits at the flange: it follows the frames.
+  // The clearance line is placed through X_WB: it follows the frames.
   if (dirty.count(ScenePart::Clearance) || dirty.count(ScenePart::Frames)) d->syncClearance(model);
   if (dirty.count(ScenePart::Clearance) || dirty.count(ScenePart::Robot)) d->tintLinks(model);
   if (dirty.count(ScenePart::Floor) || dirty.count(ScenePart::Workspace)) d->syncFloor(model);
@@ -680,7 +681,7 @@ void VtkSceneRenderer::Impl::tintLinks(const SceneModel& model) {
   for (LinkActor& link : links) {
     bool named = false;
     if (clearance && !link.name.empty()) {
-      const std::string& between = clearance->between;
+      const std::string& between = clearance->clearance.between;
       named = between.rfind(link.name + " and ", 0) == 0 ||
               (between.size() > link.name.size() + 5 &&
                between.compare(between.size() - link.name.size() - 5, std::string::npos, " and " + link.name) == 0);
@@ -921,13 +922,15 @@ void VtkSceneRenderer::Impl::syncKeepOut(const SceneModel& model) {
   }
 }
 
-// The arm's smallest clearance, as words next to the flange while it moves.
+// The arm's smallest clearance while it moves: a line between the two closest points, and the
+// distance and the pair in words at its middle.
 void VtkSceneRenderer::Impl::syncClearance(const SceneModel& model) {
   const auto& clearance = model.clearance();
-  const auto X_WF = model.frame("F");
-  if (!clearance || !X_WF) {
+  if (!clearance) {
     remove(clearanceLabel);
+    remove(clearanceLine);
     clearanceLabel = nullptr;
+    clearanceLine = nullptr;
     return;
   }
   if (!clearanceLabel) {
@@ -935,15 +938,33 @@ void VtkSceneRenderer::Impl::syncClearance(const SceneModel& model) {
     clearanceLabel->GetTextProperty()->SetColor(style.clearanceColor.redF(), style.clearanceColor.greenF(),
                                                 style.clearanceColor.blueF());
     renderer->AddActor(clearanceLabel);
+    auto points = Ptr<vtkPoints>::New();
+    points->SetNumberOfPoints(2);
+    auto lines = Ptr<vtkCellArray>::New();
+    const vtkIdType cell[2] = {0, 1};
+    lines->InsertNextCell(2, cell);
+    auto poly = Ptr<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetLines(lines);
+    clearanceLine = actorFor(poly);
+    clearanceLine->GetMapper()->ScalarVisibilityOff();
+    setColour(clearanceLine->GetProperty(), style.clearanceColor);
+    clearanceLine->GetProperty()->LightingOff();
+    clearanceLine->GetProperty()->SetLineWidth(kAxisLineWidth);
+    clearanceLine->PickableOff();
+    renderer->AddActor(clearanceLine);
   }
-  const std::string distance = std::isfinite(clearance->distance_mm)
-                                   ? std::to_string(static_cast<long>(std::lround(clearance->distance_mm))) + " mm"
-                                   : std::string("clear");
-  const std::string text = "clearance " + distance + (clearance->between.empty() ? "" : ": " + clearance->between);
-  clearanceLabel->SetInput(text.c_str());
-  // Below the flange's label, clear of the axes.
-  const Eigen::Vector3d at = *X_WF * Eigen::Vector3d(40.0, -40.0, -40.0);
-  placeLabel(clearanceLabel, at);
+  const core::Clearance& c = clearance->clearance;
+  const std::string distance =
+      std::isfinite(c.distance_mm) ? std::to_string(static_cast<long>(std::lround(c.distance_mm))) + " mm" : std::string("clear");
+  clearanceLabel->SetInput(("clearance " + distance + (c.between.empty() ? "" : ": " + c.between)).c_str());
+  const Eigen::Vector3d a = model.X_WB() * clearance->first_mm, b = model.X_WB() * clearance->second_mm;
+  auto* poly = vtkPolyData::SafeDownCast(clearanceLine->GetMapper()->GetInput());
+  poly->GetPoints()->SetPoint(0, a.data());
+  poly->GetPoints()->SetPoint(1, b.data());
+  poly->GetPoints()->Modified();
+  poly->Modified();
+  placeLabel(clearanceLabel, 0.5 * (a + b));
 }
 
 void VtkSceneRenderer::Impl::applyPreset(CameraPreset preset, const SceneModel& model) {

@@ -138,10 +138,10 @@ class SceneModel : public QObject {
   void setTrackerBody(std::optional<TrackerBody> tracker);
   const std::optional<TrackerBody>& trackerBody() const { return tracker_; }
 
-  // The arm's smallest clearance while it moves (shown as a label at the flange F); nullopt
-  // hides it.
-  void setClearance(std::optional<core::Clearance> clearance);
-  const std::optional<core::Clearance>& clearance() const { return clearance_; }
+  // The arm's smallest clearance while it moves, its two closest points in B (drawn as a line
+  // between them with the distance and the pair named); nullopt hides it.
+  void setClearance(std::optional<core::ClearancePoints> clearance);
+  const std::optional<core::ClearancePoints>& clearance() const { return clearance_; }
 
   // The commanded flange pose X_BF_cmd, shown as a translucent ghost; nullopt hides it.
   void setGhostFlange(std::optional<core::Pose> X_BF_cmd);
@@ -176,7 +176,7 @@ class SceneModel : public QObject {
   std::map<std::string, TrackedBody> bodies_;
   std::optional<WorkspaceBox> workspace_;
   std::vector<core::KeepOutBox> keepOut_;
-  std::optional<core::Clearance> clearance_;
+  std::optional<core::ClearancePoints> clearance_;
   std::optional<core::Pose> ghost_;
   std::vector<core::Pose> planned_;
   int plannedCurrent_ = -1;
