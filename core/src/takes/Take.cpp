@@ -2,14 +2,19 @@
 
 #include "pamc/core/Formats.h"
 #include "pamc/core/Units.h"
+#include "pamc/core/kinematics/AnalyticIk.h"
+#include "pamc/core/kinematics/InverseKinematics.h"
 #include "../JsonReading.h"
 
-#include <Eigen/LU>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
+#include <optional>
 #include <set>
 
 namespace pamc::core {
@@ -167,38 +172,48 @@ TakePath::TakePath(const Take& take) {
   times_.push_back(p[n - 1].t_s);
   known.push_back(static_cast<int>(n - 1));
 
+  // A sparse system (at most 4 non-zeros a row): a keyframed camera path has thousands of
+  // points, for which a dense solve would take minutes.
   const int knots = static_cast<int>(times_.size()), segments = knots - 1, unknowns = 4 * segments;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(unknowns, unknowns);
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(static_cast<std::size_t>(12 * segments + 8));
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(unknowns, dof);
   int r = 0;
   const auto h = [&](int segment) { return times_[segment + 1] - times_[segment]; };
+  const auto A = [&](int row, int column, double value) { entries.emplace_back(row, column, value); };
   for (int s = 0; s < segments; ++s)
     if (known[s] >= 0) {
-      A(r, 4 * s) = 1.0;
+      A(r, 4 * s, 1.0);
       B.row(r++) = p[known[s]].joints_rad.transpose();
     }
   const int last = segments - 1;
-  for (int c = 0; c < 4; ++c) A(r, 4 * last + c) = std::pow(h(last), c);
+  for (int c = 0; c < 4; ++c) A(r, 4 * last + c, std::pow(h(last), c));
   B.row(r++) = p[n - 1].joints_rad.transpose();
   for (int k = 1; k + 1 < knots; ++k) {
     const int a = k - 1, b = k;
     const double ha = h(a);
-    for (int c = 0; c < 4; ++c) A(r, 4 * a + c) = std::pow(ha, c);
-    A(r++, 4 * b) = -1.0;
-    for (int c = 1; c < 4; ++c) A(r, 4 * a + c) = c * std::pow(ha, c - 1);
-    A(r++, 4 * b + 1) = -1.0;
-    A(r, 4 * a + 2) = 2.0;
-    A(r, 4 * a + 3) = 6.0 * ha;
-    A(r++, 4 * b + 2) = -2.0;
+    for (int c = 0; c < 4; ++c) A(r, 4 * a + c, std::pow(ha, c));
+    A(r++, 4 * b, -1.0);
+    for (int c = 1; c < 4; ++c) A(r, 4 * a + c, c * std::pow(ha, c - 1));
+    A(r++, 4 * b + 1, -1.0);
+    A(r, 4 * a + 2, 2.0);
+    A(r, 4 * a + 3, 6.0 * ha);
+    A(r++, 4 * b + 2, -2.0);
   }
-  A(r++, 1) = 1.0;
-  A(r++, 2) = 2.0;
-  for (int c = 1; c < 4; ++c) A(r, 4 * last + c) = c * std::pow(h(last), c - 1);
+  A(r++, 1, 1.0);
+  A(r++, 2, 2.0);
+  for (int c = 1; c < 4; ++c) A(r, 4 * last + c, c * std::pow(h(last), c - 1));
   ++r;
-  A(r, 4 * last + 2) = 2.0;
-  A(r++, 4 * last + 3) = 6.0 * h(last);
-  const Eigen::MatrixXd x = A.fullPivLu().solve(B);
-  if (!x.allFinite()) throw std::invalid_argument("TakePath: the spline through the keyframes has no solution");
+  A(r, 4 * last + 2, 2.0);
+  A(r++, 4 * last + 3, 6.0 * h(last));
+  Eigen::SparseMatrix<double> system(unknowns, unknowns);
+  system.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(system);
+  if (lu.info() != Eigen::Success) throw std::invalid_argument("TakePath: the spline through the keyframes has no solution");
+  const Eigen::MatrixXd x = lu.solve(B);
+  if (lu.info() != Eigen::Success || !x.allFinite())
+    throw std::invalid_argument("TakePath: the spline through the keyframes has no solution");
   for (int s = 0; s < segments; ++s) pieces_.push_back(x.middleRows(4 * s, 4).transpose());
 }
 
@@ -266,7 +281,7 @@ TakeCaps takeCaps(const SerialChain& chain, const SafetyLimits& limits, bool red
   double linear = limits.max_linear_speed_mm_s;
   if (reduced_speed) linear = std::min(linear, limits.reduced_speed_mm_s);
   return TakeCaps{limits.joint_speed_fraction * chain.maxSpeeds(), limits.max_joint_acceleration_deg_s2 * kRadPerDeg,
-                  linear, limits.max_angular_speed_deg_s * kRadPerDeg};
+                  linear, limits.max_angular_speed_deg_s * kRadPerDeg, limits.singularity_slowdown_condition};
 }
 
 std::string takeLimitBreak(const TakePath& path, const SerialChain& chain, const TakeCaps& caps, const Pose& X_FT,
@@ -395,10 +410,158 @@ Take smoothTake(const std::vector<TakePoint>& keyframes, const SerialChain& chai
 
 std::string_view keyframePathName(KeyframePath path) { return path == KeyframePath::Camera ? "camera" : "joint"; }
 
+namespace {
+
+// A posture for messages: "(0.0, -20.0, 100.0, 0.0, 70.0, 0.0) deg".
+std::string postureText(const JointVector& q) {
+  std::string text = "(";
+  for (int j = 0; j < q.size(); ++j) {
+    const double value = q[j] * kDegPerRad;
+    text += format(j + 1 < q.size() ? "%.1f, " : "%.1f) deg", std::abs(value) < 0.05 ? 0.0 : value);  // no "-0.0"
+  }
+  return text;
+}
+
+// How far q is from each singular set, for messages (empty for arms without the closed form).
+std::string singularityMargins(const std::optional<Rm65AnalyticIk>& analytic, const JointVector& q) {
+  if (!analytic) return {};
+  const Rm65AnalyticIk::Margins m = analytic->marginsOf(q);
+  return format(" (J5 %.1f deg from the wrist singularity, ", std::asin(std::min(1.0, m.wrist_sine)) * kDegPerRad) +
+         format("the elbow %.1f deg from stretched or folded, the wrist centre %.0f mm from the J1 axis)",
+                std::asin(std::min(1.0, m.elbow_sine)) * kDegPerRad, m.shoulder_mm);
+}
+
+std::string keyframeName(std::size_t index) { return "keyframe " + std::to_string(index + 1); }
+
+// Sampling of the camera path between two keyframes: at most this far apart (keyframe time, camera
+// travel, camera turn, joint motion). The joint spline through the samples then follows the camera
+// path to well under 0.1 mm (TakeTest).
+constexpr double kCameraSampleMm = 5.0;
+constexpr double kCameraSampleRad = 1.0 * kRadPerDeg;
+constexpr double kJointSampleRad = 1.0 * kRadPerDeg;
+// A keyframe's posture and the one the camera path reaches at its pose: the same when within this
+// (the closed form is exact to ~1e-12 rad; another configuration or turn is degrees away).
+constexpr double kSameKeyframeRad = 1e-6;
+
+// The camera path of keyframedTake (see Take.h): its dense postures, before smoothTake.
+std::vector<TakePoint> cameraPathPostures(const std::vector<TakePoint>& keyframes, const SerialChain& chain,
+                                          const TakeCaps& caps, const Pose& X_FT) {
+  const std::size_t n = keyframes.size();
+  // The keyframes' camera poses, as 6-vectors [position; rotation vector relative to the first],
+  // the rotation vectors unwrapped (each the 2*pi equivalent nearest the previous one).
+  std::vector<Pose> X_BT(n);
+  Take camera;
+  camera.interpolation = TakeInterpolation::Smooth;
+  for (std::size_t k = 0; k < n; ++k) X_BT[k] = chain.forward(keyframes[k].joints_rad) * X_FT;
+  const Eigen::Matrix3d R_0 = X_BT[0].linear();
+  std::vector<Eigen::Vector3d> r(n, Eigen::Vector3d::Zero());
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d principal = logSO3(R_0.transpose() * X_BT[k].linear());
+    r[k] = principal;
+    const double angle = principal.norm();
+    if (k > 0 && angle > 1e-12) {
+      const Eigen::Vector3d axis = principal / angle;
+      for (int turns = -2; turns <= 2; ++turns) {
+        const Eigen::Vector3d candidate = (angle + 2.0 * std::numbers::pi * turns) * axis;
+        if ((candidate - r[k - 1]).norm() < (r[k] - r[k - 1]).norm()) r[k] = candidate;
+      }
+    }
+    JointVector v(6);
+    v << X_BT[k].translation(), r[k];
+    camera.points.push_back({keyframes[k].t_s, v});
+  }
+  const TakePath path(camera);  // C2, at rest at both ends, through every keyframe's vector
+  const auto poseAt = [&](double t_s) {
+    const JointVector v = path.at(t_s);
+    Pose X = Pose::Identity();
+    X.linear() = R_0 * expSO3(v.tail<3>());
+    X.translation() = v.head<3>();
+    return X;
+  };
+
+  const ContinuousIk ik(chain);
+  const std::optional<Rm65AnalyticIk> analytic = Rm65AnalyticIk::forChain(chain);
+  const Pose X_TF = X_FT.inverse();
+  const auto configurationText = [&](const JointVector& q) {
+    return analytic ? " (" + analytic->configurationOf(q).describe() + ")" : std::string();
+  };
+  const auto checkCondition = [&](const JointVector& q, double t_s, const std::string& where) {
+    const double condition = chain.conditionNumber(q);
+    if (!(condition < caps.singular_condition))
+      throw InputError("keyframes: the camera path passes near a singular posture " + where +
+                       format(" at %.2f s of the keyframes' timing: condition number %.0f", t_s, condition) +
+                       format(", where the governor slows down past %.0f, at ", caps.singular_condition) +
+                       postureText(q) + singularityMargins(analytic, q) +
+                       "; move the keyframes away from it or join them in joint space");
+  };
+
+  std::vector<TakePoint> samples{keyframes.front()};
+  checkCondition(keyframes.front().joints_rad, keyframes.front().t_s, std::string("(").append(keyframeName(0)).append(")"));
+  JointVector q = keyframes.front().joints_rad;
+  for (std::size_t k = 1; k < n; ++k) {
+    const TakePoint& a = keyframes[k - 1];
+    const TakePoint& b = keyframes[k];
+    const double h = b.t_s - a.t_s;
+    const double travel = (X_BT[k].translation() - X_BT[k - 1].translation()).norm();
+    const double turn = std::max(rotationAngle(X_BT[k - 1].linear().transpose() * X_BT[k].linear()), (r[k] - r[k - 1]).norm());
+    const double joints = (b.joints_rad - a.joints_rad).cwiseAbs().maxCoeff();
+    const int steps = static_cast<int>(std::max({1.0, std::ceil(h / kTakeStreamPeriodS - 1e-9), std::ceil(travel / kCameraSampleMm),
+                                                 std::ceil(turn / kCameraSampleRad), std::ceil(joints / kJointSampleRad)}));
+    // (GCC 12 misreads "(" + std::string as overlapping copies under -O3: append instead.)
+    const std::string between = std::string("(between ").append(keyframeName(k - 1)).append(" and ").append(keyframeName(k)).append(")");
+    const std::string at_b = std::string("(").append(keyframeName(k)).append(")");
+    for (int i = 1; i <= steps; ++i) {
+      const bool at_keyframe = i == steps;
+      const double t = at_keyframe ? b.t_s : a.t_s + h * i / steps;
+      const std::string& where = at_keyframe ? at_b : between;
+      const IkResult solved = ik.solve(poseAt(t) * X_TF, q);
+      const bool other_configuration =
+          at_keyframe && (!solved.ok() || (solved.joints - b.joints_rad).cwiseAbs().maxCoeff() > kSameKeyframeRad);
+      if (other_configuration && analytic && solved.ok() &&
+          !(analytic->configurationOf(solved.joints) == analytic->configurationOf(b.joints_rad)))
+        throw InputError("keyframes: " + keyframeName(k) + " is in another arm configuration" + configurationText(b.joints_rad) +
+                         " than " + keyframeName(0) + configurationText(keyframes.front().joints_rad) +
+                         ": the camera path keeps the first keyframe's; teach it again in that configuration or join the "
+                         "keyframes in joint space");
+      if (other_configuration && solved.ok()) {
+        Eigen::Index joint = 0;
+        const double apart = (solved.joints - b.joints_rad).cwiseAbs().maxCoeff(&joint);
+        throw InputError("keyframes: " + keyframeName(k) + "'s posture " + postureText(b.joints_rad) +
+                         " is not the one the camera path reaches at its pose, " + postureText(solved.joints) + ": " +
+                         jointName(static_cast<int>(joint)) + format(" %.1f deg apart", apart * kDegPerRad) +
+                         " (another turn of the joint, or another arm configuration); teach it again from the "
+                         "previous keyframe or join the keyframes in joint space");
+      }
+      if (!solved.ok()) {
+        if (solved.status == IkStatus::Singular) checkCondition(solved.joints, t, where);  // names the singularity
+        const char* what = solved.status == IkStatus::Singular      ? "passes near a singular posture"
+                           : solved.status == IkStatus::JointLimits ? "leaves the joint limits"
+                                                                    : "cannot be followed";
+        throw InputError(std::string("keyframes: the camera path ") + what + " " + where +
+                         format(" at %.2f s of the keyframes' timing", t) + " in " + keyframeName(0) + "'s arm configuration" +
+                         configurationText(keyframes.front().joints_rad) + ": " + solved.message);
+      }
+      q = at_keyframe ? b.joints_rad : solved.joints;  // a keyframe exactly as taught
+      if (const auto outside = chain.limitViolation(q))
+        throw InputError("keyframes: the camera path leaves the joint limits " + where + format(" at %.2f s", t) + ": " + *outside);
+      checkCondition(q, t, where);
+      samples.push_back({t, q});
+    }
+  }
+  return samples;
+}
+
+}  // namespace
+
 Take keyframedTake(const std::vector<TakePoint>& keyframes, KeyframePath path, const SerialChain& chain,
                    const TakeCaps& caps, const Pose& X_FT, double headroom) {
-  if (path == KeyframePath::Camera) throw InputError("keyframes: the camera-space path is not built yet");
-  return smoothTake(keyframes, chain, caps, X_FT, headroom);
+  if (path == KeyframePath::Joint) return smoothTake(keyframes, chain, caps, X_FT, headroom);
+  Take keys;
+  keys.robot_model = chain.name();
+  keys.interpolation = TakeInterpolation::Smooth;
+  keys.points = keyframes;
+  validateTake(keys, "keyframes");
+  return smoothTake(cameraPathPostures(keyframes, chain, caps, X_FT), chain, caps, X_FT, headroom);
 }
 
 }  // namespace pamc::core

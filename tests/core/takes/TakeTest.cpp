@@ -1,18 +1,22 @@
 // Takes in the core: the pamc-take/1 format and its errors, the C2 spline through keyframes,
-// its time scaling against the joint caps, the speed-factor fit, and the governor's joint-space
-// playback path.
+// its time scaling against the joint caps, the speed-factor fit, the camera-space keyframe path
+// and its refusals, and the governor's joint-space playback path.
 #include "pamc/core/Errors.h"
 #include "pamc/core/Formats.h"
 #include "pamc/core/StudioConfig.h"
 #include "pamc/core/Units.h"
+#include "pamc/core/kinematics/InverseKinematics.h"
 #include "pamc/core/takes/Take.h"
 #include "pamc/core/teleop/SafetyGovernor.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 using namespace pamc::core;
 namespace fs = std::filesystem;
@@ -253,6 +257,158 @@ TEST(TakeLimits, ALinearTakeThatStopsDeadIsLimitedByItsDeceleration) {
   EXPECT_NEAR(f.peak_acceleration_rad_s2[0], 10.0 / 1.01 * kRadPerDeg, 1e-9);
   EXPECT_NEAR(f.fastest_speed, 0.96, 0.011);  // 10 deg/s * 0.96 / 0.02 s = 480 deg/s^2
   EXPECT_NE(f.fastest_limit.find("joint acceleration"), std::string::npos) << f.fastest_limit;
+}
+
+// ---- the camera-space keyframe path ----------------------------------------------------------
+
+namespace {
+
+Pose cameraAt(const SerialChain& chain, const JointVector& q, const Pose& X_FT) { return chain.forward(q) * X_FT; }
+
+// The take's camera positions every 5 ms of take time.
+std::vector<Eigen::Vector3d> cameraTrace(const Take& take, const SerialChain& chain, const Pose& X_FT) {
+  const TakePath path(take);
+  std::vector<Eigen::Vector3d> trace;
+  for (double t = 0.0; t <= path.duration() + 1e-12; t += 0.005) trace.push_back(cameraAt(chain, path.at(t), X_FT).translation());
+  trace.push_back(cameraAt(chain, path.at(path.duration()), X_FT).translation());
+  return trace;
+}
+
+double farthestFromLine(const std::vector<Eigen::Vector3d>& trace, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d u = (b - a).normalized();
+  double worst = 0.0;
+  for (const Eigen::Vector3d& p : trace) worst = std::max(worst, ((p - a) - (p - a).dot(u) * u).norm());
+  return worst;
+}
+
+}  // namespace
+
+TEST(CameraPathTake, PassesThroughEveryKeyframePoseAtRestAtBothEndsWithinTheCaps) {
+  const SerialChain chain = rm65b();
+  const TakeCaps caps = takeCaps(chain, SafetyLimits());
+  const Pose X_FT = StudioConfig().X_FT;
+  const std::vector<TakePoint> keys = keyframes();
+  const Take take = keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9);
+  EXPECT_EQ(take.interpolation, TakeInterpolation::Smooth);
+  EXPECT_EQ(take.robot_model, "rm65b");
+  EXPECT_NO_THROW(validateTake(take, "camera take"));
+  EXPECT_GT(take.points.size(), 3 * keys.size());  // sampled densely, not just the keyframes
+  const TakePath path(take);
+  const double stretch = take.duration() / keys.back().t_s;
+  EXPECT_GE(stretch, 1.0);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const Pose want = cameraAt(chain, keys[k].joints_rad, X_FT);
+    const Pose got = cameraAt(chain, path.at(keys[k].t_s * stretch), X_FT);
+    EXPECT_LT((got.translation() - want.translation()).norm(), 1e-6) << "keyframe " << k + 1;
+    EXPECT_LT(rotationAngle(want.linear().transpose() * got.linear()) * kDegPerRad, 1e-6) << "keyframe " << k + 1;
+    // Each keyframe's own posture is a point of the take.
+    const auto same = std::find_if(take.points.begin(), take.points.end(), [&](const TakePoint& p) {
+      return (p.joints_rad - keys[k].joints_rad).cwiseAbs().maxCoeff() == 0.0;
+    });
+    EXPECT_NE(same, take.points.end()) << "keyframe " << k + 1;
+  }
+  // At rest at both ends: joints (and so the camera) without velocity or acceleration.
+  for (const double t : {0.0, path.duration()}) {
+    EXPECT_LT(path.velocity(t).cwiseAbs().maxCoeff(), 1e-9) << t;
+    EXPECT_LT(path.acceleration(t).cwiseAbs().maxCoeff(), 1e-9) << t;
+  }
+  const double dt = 1e-3;
+  EXPECT_LT((cameraAt(chain, path.at(dt), X_FT).translation() - cameraAt(chain, path.at(0.0), X_FT).translation()).norm() / dt, 0.05);
+  // Within 0.9 of the joint caps, and it fits at 1x streamed at 50 Hz.
+  const TakeFigures f = takeFigures(take, chain, caps, X_FT);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_LE(f.peak_speed_rad_s[j], 0.9 * caps.joint_speed_rad_s[j] * (1 + 1e-9)) << j;
+    EXPECT_LE(f.peak_acceleration_rad_s2[j], 0.9 * caps.joint_acceleration_rad_s2 * (1 + 1e-9)) << j;
+  }
+  EXPECT_GE(f.fastest_speed, 1.0);
+  EXPECT_TRUE(takeLimitBreak(path, chain, caps, X_FT, 1.0).empty());
+  // Not the joint path: the camera goes another way between the keyframes.
+  const TakePath joint_path(keyframedTake(keys, KeyframePath::Joint, chain, caps, X_FT, 0.9));
+  double apart = 0.0;
+  for (double u = 0.0; u <= 1.0; u += 0.01)
+    apart = std::max(apart, (cameraAt(chain, path.at(u * path.duration()), X_FT).translation() -
+                             cameraAt(chain, joint_path.at(u * joint_path.duration()), X_FT).translation()).norm());
+  EXPECT_GT(apart, 1.0);
+}
+
+TEST(CameraPathTake, ColinearKeyframesKeepTheCameraOnTheirLineWhereTheJointPathLeavesIt) {
+  const SerialChain chain = rm65b();
+  const TakeCaps caps = takeCaps(chain, SafetyLimits());
+  const Pose X_FT = StudioConfig().X_FT;
+  const ContinuousIk ik(chain);
+  // A dolly: the camera 120 mm and then 300 mm along one line, panning 15 deg on the way.
+  const JointVector q0 = deg({0, -20, 100, 0, 70, 0});
+  const Pose X0 = cameraAt(chain, q0, X_FT);
+  const Eigen::Vector3d d = Eigen::Vector3d(0.3, 1.0, -0.2).normalized();
+  std::vector<TakePoint> keys{{0.0, q0}};
+  JointVector q = q0;
+  for (const auto& [t, mm, pan_deg] : {std::tuple{1.5, 120.0, 5.0}, std::tuple{4.0, 300.0, 15.0}}) {
+    Pose X = X0;
+    X.translation() += mm * d;
+    X.linear() = X0.linear() * expSO3(Eigen::Vector3d(0.0, pan_deg * kRadPerDeg, 0.0));
+    const IkResult solved = ik.solve(X * X_FT.inverse(), q);
+    ASSERT_TRUE(solved.ok()) << solved.message;
+    q = solved.joints;
+    keys.push_back({t, q});
+  }
+  const Eigen::Vector3d a = X0.translation(), b = a + 300.0 * d;
+  const Take camera = keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9);
+  const double camera_off = farthestFromLine(cameraTrace(camera, chain, X_FT), a, b);
+  EXPECT_LT(camera_off, 0.1);
+  const Take joint = keyframedTake(keys, KeyframePath::Joint, chain, caps, X_FT, 0.9);
+  const double joint_off = farthestFromLine(cameraTrace(joint, chain, X_FT), a, b);
+  EXPECT_GT(joint_off, 1.0);
+  std::printf("colinear keyframes: camera path %.2e mm from the line at worst, joint path %.1f mm (%zu points, %.2f s)\n",
+              camera_off, joint_off, camera.points.size(), camera.duration());
+}
+
+TEST(CameraPathTake, RefusesAKeyframeInAnotherArmConfiguration) {
+  const SerialChain chain = rm65b();
+  const TakeCaps caps = takeCaps(chain, SafetyLimits());
+  const Pose X_FT = StudioConfig().X_FT;
+  // Keyframe 3 is keyframe 2's camera pose with the wrist flipped (J4 and J6 half a turn, J5
+  // negated): the same pose, another configuration.
+  const std::vector<TakePoint> keys{{0.0, deg({0, -20, 100, -10, 70, 15})},
+                                    {1.0, deg({10, -15, 95, -5, 75, 20})},
+                                    {2.0, deg({10, -15, 95, 175, -75, 200})}};
+  ASSERT_LT((cameraAt(chain, keys[1].joints_rad, X_FT).translation() - cameraAt(chain, keys[2].joints_rad, X_FT).translation()).norm(), 1e-9);
+  const std::string why = errorOf([&] { keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
+  EXPECT_NE(why.find("keyframe 3 is in another arm configuration (shoulder front, elbow up, wrist flipped) than keyframe 1 "
+                     "(shoulder front, elbow up, wrist not flipped)"), std::string::npos) << why;
+  std::printf("%s\n", why.c_str());
+  // The joint path does not care (it turns the wrist over on the way).
+  EXPECT_NO_THROW(keyframedTake(keys, KeyframePath::Joint, chain, caps, X_FT, 0.9));
+  // A joint a full turn away is refused too.
+  std::vector<TakePoint> turned = keys;
+  turned.pop_back();
+  turned.push_back({2.0, deg({5, -18, 98, -8, 72, 18 - 360})});
+  const std::string turn = errorOf([&] { keyframedTake(turned, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
+  EXPECT_NE(turn.find("keyframe 3's posture"), std::string::npos) << turn;
+  EXPECT_NE(turn.find("J6 360.0 deg apart"), std::string::npos) << turn;
+}
+
+TEST(CameraPathTake, RefusesAPathNearASingularPostureNamingTheTime) {
+  const SerialChain chain = rm65b();
+  const SafetyLimits limits;
+  const TakeCaps caps = takeCaps(chain, limits);
+  EXPECT_EQ(caps.singular_condition, limits.singularity_slowdown_condition);
+  const Pose X_FT = StudioConfig().X_FT;
+  // The wrist turned through J5 = 0 between the keyframes.
+  const std::vector<TakePoint> keys{{0.0, deg({0, -20, 100, 0, 35, 0})}, {2.0, deg({0, -20, 100, 0, -35, 0})}};
+  const std::string why = errorOf([&] { keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
+  EXPECT_NE(why.find("passes near a singular posture (between keyframe 1 and keyframe 2) at "), std::string::npos) << why;
+  EXPECT_NE(why.find("s of the keyframes' timing"), std::string::npos) << why;
+  EXPECT_NE(why.find("deg from the wrist singularity"), std::string::npos) << why;
+  std::printf("%s\n", why.c_str());
+  // A keyframe taught near it is named.
+  const std::vector<TakePoint> near{{0.0, deg({0, -20, 100, 0, 35, 0})}, {2.0, deg({0, -20, 100, 0, 1, 0})}};
+  const std::string at_key = errorOf([&] { keyframedTake(near, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
+  EXPECT_NE(at_key.find("singular posture"), std::string::npos) << at_key;
+  EXPECT_TRUE(at_key.find("(between keyframe 1 and keyframe 2)") != std::string::npos ||
+              at_key.find("(keyframe 2)") != std::string::npos) << at_key;
+  // Invalid keyframes are refused as a take's points are.
+  EXPECT_NE(errorOf([&] { keyframedTake({keys[0]}, KeyframePath::Camera, chain, caps, X_FT, 0.9); }).find("at least 2 points"),
+            std::string::npos);
 }
 
 TEST(SafetyGovernorJoints, StreamsJointTargetsWithinTheCapsAndHonoursTheDeadmanAndEStop) {

@@ -90,6 +90,10 @@ struct TakeCaps {
   double joint_acceleration_rad_s2 = 0.0;
   double linear_mm_s = 0.0;
   double angular_rad_s = 0.0;
+  // The governor slows every step toward a posture whose condition number passes this
+  // (safety.singularity_slowdown_condition): a keyframed camera path must stay below it, or its
+  // playback would lag its timing.
+  double singular_condition = SafetyLimits{}.singularity_slowdown_condition;
 };
 TakeCaps takeCaps(const SerialChain& chain, const SafetyLimits& limits, bool reduced_speed = false);
 
@@ -143,12 +147,23 @@ Take smoothTake(const std::vector<TakePoint>& keyframes, const SerialChain& chai
 // How a keyframed take joins its keyframes (the operator's choice, shown in the Takes panel):
 //  - Joint: smoothTake, a C2 spline through the postures in joint space (each joint moves
 //    smoothly; the camera's path between keyframes is whatever the arm's motion makes it);
-//  - Camera: the camera T moves along a C2 path through the keyframes' camera poses (positions on
-//    a spline, orientations along one), at rest at both ends; its postures come from the inverse
-//    kinematics in the first keyframe's arm configuration, sampled densely and joined by
-//    smoothTake, so the same timing rules and caps hold. Throws InputError when a keyframe lies
-//    on another arm configuration or the path passes near a singular posture, naming the
-//    keyframe or the time.
+//  - Camera: the camera T moves along a C2 path through the keyframes' camera poses
+//    X_BT_k = FK(q_k) * X_FT, at rest (zero velocity and acceleration) at both ends: positions on
+//    the cubic spline of TakePath (smooth), orientations R_0 exp(r(t)) with r(t) the same spline
+//    through the rotation vectors r_k = log(R_0^T R_k) relative to the first keyframe, each taken
+//    at the 2*pi equivalent nearest the previous one. Colinear keyframe positions keep the camera
+//    on their line, and keyframes turning about one axis keep it turning about that axis. Its
+//    postures come from the continuous inverse kinematics (ContinuousIk, as teleoperation's),
+//    seeded from the previous sample so the arm stays in the first keyframe's configuration,
+//    sampled densely (every kTakeStreamPeriodS of keyframe time at least, and every 5 mm, 1 deg
+//    of camera turn and 1 deg of joint motion between keyframes), each keyframe's own posture at
+//    its time; they are joined by smoothTake, so the same timing rules and caps hold, and the
+//    take passes through every keyframe's posture exactly.
+//    Throws InputError, naming the keyframe (numbered from 1, as the Takes panel shows them) or
+//    the time on the keyframes' clock (before stretching): a keyframe in another arm
+//    configuration than the first (or another turn of a joint), a sample whose condition number
+//    reaches caps.singular_condition (the governor's slow-down: "passes near a singular
+//    posture"), a stretch the arm cannot follow in that configuration within its joint limits.
 enum class KeyframePath { Joint, Camera };
 std::string_view keyframePathName(KeyframePath path);  // "joint", "camera"
 Take keyframedTake(const std::vector<TakePoint>& keyframes, KeyframePath path, const SerialChain& chain,
