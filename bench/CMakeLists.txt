@@ -39,3 +39,4 @@ pamc_add_benchmark(pamc_bench_teleop_loop SOURCES TeleopLoopBench.cpp LIBS pamc:
 pamc_add_benchmark(pamc_bench_collision SOURCES CollisionBench.cpp LIBS pamc::core)
 pamc_add_benchmark(pamc_bench_freed_output SOURCES FreedOutputBench.cpp LIBS pamc::devices)
 pamc_add_benchmark(pamc_bench_takes SOURCES TakeBench.cpp LIBS pamc::devices)
+pamc_add_benchmark(pamc_bench_keyframed_take SOURCES KeyframedTakeBench.cpp LIBS pamc::core)
