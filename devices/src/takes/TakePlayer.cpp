@@ -2,12 +2,15 @@
 
 #include "pamc/core/Errors.h"
 #include "pamc/core/Units.h"
+#include "pamc/core/safety/CollisionModel.h"
 #include "pamc/core/teleop/ControllerPose.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
+#include <string>
 #include <utility>
 
 namespace pamc::devices {
@@ -48,6 +51,83 @@ core::JointVector jointsOf(const RobotState& state) {
 
 bool active(TakePhase phase) {
   return phase == TakePhase::ToStart || phase == TakePhase::Settling || phase == TakePhase::Playing;
+}
+
+std::string posture(const core::JointVector& q) {
+  std::string text = "(";
+  for (int j = 0; j < q.size(); ++j)
+    text += fixed(std::abs(q[j]) < 0.05 * core::kRadPerDeg ? 0.0 : q[j] * core::kDegPerRad, 1) + (j + 1 < q.size() ? ", " : ") deg");
+  return text;
+}
+
+// The move to the start from `from` (none when already there): a smooth path timed for half the
+// joint caps and the camera within the reduced speed.
+std::optional<core::TakePath> toStartPath(const core::SerialChain& chain, const core::StudioConfig& config,
+                                          const core::JointVector& from, const core::JointVector& start) {
+  if ((from - start).cwiseAbs().maxCoeff() < TakePlayer::kStillToleranceDeg * core::kRadPerDeg) return std::nullopt;
+  core::TakeCaps caps = core::takeCaps(chain, config.safety, true);
+  caps.joint_speed_rad_s *= TakePlayer::kToStartJointFraction;
+  caps.joint_acceleration_rad_s2 *= TakePlayer::kToStartJointFraction;
+  return core::TakePath(core::smoothTake({{0.0, from}, {1.0, start}}, chain, caps, config.X_FT, 1.0));
+}
+
+// Why the governor would hold the move `path` (named `what`) before its end, or empty: checked
+// before any motion at every half stream period, as the governor judges each target (its stage 4
+// without the caps, which the path's timing keeps): a posture outside the joint limits or coming
+// within joint_limit_margin_deg of one, a condition number reaching singularity_stop_condition
+// while rising, a loss of the collision model's clearance (keep-out boxes, floor, the arm itself;
+// CollisionModel::checkJointPath between the samples).
+std::string moveBlock(const core::TakePath& path, const std::string& what, const core::SerialChain& chain,
+                      const core::SafetyLimits& limits, const core::CollisionModel& collision, double period_s) {
+  const auto at = [&](double t, const core::JointVector& q) {
+    return ", " + fixed(t, 2) + " s into " + what + " (" + fixed(path.duration(), 2) + " s long), at " + posture(q);
+  };
+  const double margin = limits.joint_limit_margin_deg * core::kRadPerDeg;
+  const double step = 0.5 * period_s;
+  core::JointVector q_prev = path.at(0.0);
+  double condition_prev = chain.conditionNumber(q_prev), t_prev = 0.0;
+  for (long i = 1;; ++i) {
+    const double t = std::min(static_cast<double>(i) * step, path.duration());
+    const core::JointVector q = path.at(t);
+    if (const auto outside = chain.limitViolation(q)) return what + " leaves the joint limits: " + *outside + at(t, q);
+    for (int j = 0; j < chain.dof(); ++j) {
+      const core::DhJoint& joint = chain.joints()[static_cast<std::size_t>(j)];
+      const bool low = q[j] < joint.min_rad + margin && q[j] < q_prev[j];
+      const bool high = q[j] > joint.max_rad - margin && q[j] > q_prev[j];
+      if (low || high)
+        return what + " brings J" + std::to_string(j + 1) + " within " + fixed(limits.joint_limit_margin_deg, 1) +
+               " deg of its limit (" + fixed((low ? joint.min_rad : joint.max_rad) * core::kDegPerRad, 1) + " deg)" + at(t, q);
+    }
+    const double condition = chain.conditionNumber(q);
+    if (!(condition < limits.singularity_stop_condition) && !(condition <= condition_prev))
+      return what + " passes near a singular posture: condition number " +
+             (std::isfinite(condition) ? fixed(condition, 0) : std::string("infinite")) + ", where the governor stops at " +
+             fixed(limits.singularity_stop_condition, 0) + at(t, q);
+    if (const auto block = collision.checkJointPath(q_prev, q))
+      return what + " is blocked: the " + block->clearance.between + " would come closer than the minimum clearance of " +
+             fixed(limits.min_clearance_mm, 0) + " mm" +
+             at(t_prev + block->fraction * (t - t_prev), block->joints);
+    if (t >= path.duration()) return {};
+    q_prev = q;
+    condition_prev = condition;
+    t_prev = t;
+  }
+}
+
+// Why play() must refuse before any motion for the moves the player makes on its own: to the
+// start from `from`, and back to it between loops when the take ends elsewhere.
+std::string movesRefusal(const core::SerialChain& chain, const core::StudioConfig& config, const core::Take& take,
+                         const core::Pose& X_WB, const core::JointVector& from, int loops, double period_s) {
+  // On the caller's thread: its own collision model (the governor's belongs to the player thread).
+  const core::CollisionModel collision(chain, config.safety, X_WB, config.X_FT);
+  const core::JointVector& start = take.points.front().joints_rad;
+  if (const auto to_start = toStartPath(chain, config, from, start))
+    if (std::string why = moveBlock(*to_start, "the move to the start", chain, config.safety, collision, period_s); !why.empty())
+      return why;
+  if (loops > 1)
+    if (const auto back = toStartPath(chain, config, take.points.back().joints_rad, start))
+      return moveBlock(*back, "the move back to the start between loops", chain, config.safety, collision, period_s);
+  return {};
 }
 
 }  // namespace
@@ -153,6 +233,9 @@ std::string TakePlayer::play(const TakePlayOptions& options) {
   std::string why = options.loops >= 1 ? refusal(options.speed) : "loops must be at least 1, got " + std::to_string(options.loops);
   if (why.empty() && !robot_->latestState()) why = "the robot has not reported its state";
   if (why.empty() && active(status().phase)) why = "a play is under way";
+  // X_WB is set at construction and never changes: safe to read from here.
+  if (why.empty())
+    why = movesRefusal(chain_, config_, take_, governor_.mapping().X_WB(), jointsOf(*robot_->latestState()), options.loops, period_s_);
   if (!why.empty()) {
     record(EventKind::Take, "refused " + name + ": " + why);
     return why;
@@ -217,22 +300,12 @@ std::vector<HaltEvent> TakePlayer::takeHalts() {
 }
 
 void TakePlayer::beginToStart(double now, const core::JointVector& from) {
-  const core::JointVector& start = take_.points.front().joints_rad;
   phase_t0_ = now;
   still_since_ = -1.0;
   ending_ = false;
   governor_.setReducedSpeed(true);
-  if ((from - start).cwiseAbs().maxCoeff() < kStillToleranceDeg * core::kRadPerDeg) {
-    to_start_.reset();
-    phase_ = TakePhase::Settling;
-    return;
-  }
-  // Timed for half the joint caps and the camera within the reduced speed.
-  core::TakeCaps caps = core::takeCaps(chain_, config_.safety, true);
-  caps.joint_speed_rad_s *= kToStartJointFraction;
-  caps.joint_acceleration_rad_s2 *= kToStartJointFraction;
-  to_start_.emplace(core::smoothTake({{0.0, from}, {1.0, start}}, chain_, caps, config_.X_FT, 1.0));
-  phase_ = TakePhase::ToStart;
+  to_start_ = toStartPath(chain_, config_, from, take_.points.front().joints_rad);  // as play() checked it
+  phase_ = to_start_ ? TakePhase::ToStart : TakePhase::Settling;
 }
 
 void TakePlayer::finish(TakePhase phase, const std::string& detail) {

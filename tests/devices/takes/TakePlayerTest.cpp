@@ -3,6 +3,7 @@
 // speed factor over the fastest that fits is refused before any motion; the recorder keeps what
 // teleoperation streams.
 #include "pamc/core/Units.h"
+#include "pamc/core/safety/CollisionModel.h"
 #include "pamc/devices/sim/SimulatedDevices.h"
 #include "pamc/devices/takes/TakePlayer.h"
 #include "pamc/devices/takes/TakeRecorder.h"
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -207,6 +209,59 @@ TEST_F(TakePlayerTest, ASpeedOverTheFastestThatFitsIsRefusedBeforeAnyMotion) {
   EXPECT_TRUE(recorded.all().empty());
   EXPECT_EQ(player.status().phase, TakePhase::Idle);
   EXPECT_LT((trueJoints() - before).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST_F(TakePlayerTest, AMoveToTheStartThroughAWristSingularityIsRefusedBeforeAnyMotion) {
+  // The robot rests at J5 = 70 deg; this take starts at J5 = -40 deg: the move to the start turns
+  // J5 through 0, where the governor would stop the arm mid-move.
+  const core::SerialChain chain = *core::robotModelByName(config_.robot_model);
+  core::Take take = core::smoothTake({{0.0, deg({5, -20, 100, 0, -40, 0})}, {1.0, deg({10, -20, 100, 0, -45, 0})}}, chain,
+                                     core::takeCaps(chain, config_.safety), config_.X_FT);
+  take.name = "flipped";
+  TakePlayer player(robot_, config_, take);
+  Recorded recorded;
+  player.setStreamObserver([&](const StreamedTarget& t) { recorded.add(t); });
+  player.start();
+  waitForState();
+  ASSERT_EQ(player.refusal(1.0), "");  // the take itself fits
+  const core::JointVector before = trueJoints();
+  ASSERT_GT(before[4], 60.0 * core::kRadPerDeg);
+  const std::string why = player.play({1.0, 1});
+  EXPECT_NE(why.find("the move to the start passes near a singular posture: condition number "), std::string::npos) << why;
+  EXPECT_NE(why.find("where the governor stops at 80"), std::string::npos) << why;
+  EXPECT_NE(why.find(" s into the move to the start ("), std::string::npos) << why;
+  std::printf("%s\n", why.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(recorded.all().empty());
+  EXPECT_EQ(player.status().phase, TakePhase::Idle);
+  EXPECT_EQ(player.status().streamed, 0u);
+  EXPECT_LT((trueJoints() - before).cwiseAbs().maxCoeff(), 1e-12);
+
+  // A keep-out box across the way (clear of the arm where it is and at the take's start) is
+  // refused the same way, naming the box.
+  core::StudioConfig boxed = config_;
+  core::Take swing = core::smoothTake({{0.0, deg({150, -20, 100, 0, 70, 0})}, {1.0, deg({155, -20, 100, 0, 70, 0})}}, chain,
+                                      core::takeCaps(chain, config_.safety), config_.X_FT);
+  swing.name = "swing";
+  const Eigen::Vector3d c = (chain.forward(deg({75, -20, 100, 0, 70, 0})) * config_.X_FT).translation();
+  boxed.safety.keep_out.push_back({"light stand", core::KeepOutBox::Frame::Base, c - Eigen::Vector3d(20, 20, 20), c + Eigen::Vector3d(20, 20, 20)});
+  const core::CollisionModel model(chain, boxed.safety, core::Pose::Identity(), boxed.X_FT);
+  ASSERT_GT(model.clearance(before).distance_mm, boxed.safety.min_clearance_mm) << model.clearance(before).between;
+  ASSERT_GT(model.clearance(swing.points.front().joints_rad).distance_mm, boxed.safety.min_clearance_mm);
+  TakePlayer blocked(robot_, boxed, swing);
+  blocked.setStreamObserver([&](const StreamedTarget& t) { recorded.add(t); });
+  blocked.start();
+  ASSERT_EQ(blocked.refusal(1.0), "");
+  const std::string box = blocked.play({1.0, 1});
+  EXPECT_NE(box.find("the move to the start is blocked: "), std::string::npos) << box;
+  EXPECT_NE(box.find("light stand"), std::string::npos) << box;
+  std::printf("%s\n", box.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(blocked.status().streamed, 0u);
+  EXPECT_TRUE(recorded.all().empty());
+  EXPECT_LT((trueJoints() - before).cwiseAbs().maxCoeff(), 1e-12);
+  blocked.stop();
+  player.stop();
 }
 
 TEST(TakeRecorder, KeepsTargetsAsALinearTakeFromZero) {
