@@ -72,22 +72,21 @@ std::optional<core::TakePath> toStartPath(const core::SerialChain& chain, const 
 }
 
 // Why the governor would hold the move `path` (named `what`) before its end, or empty: checked
-// before any motion at every half stream period, as the governor judges each target (its stage 4
+// before any motion every step_s of its time, as the governor judges each target (its stage 4
 // without the caps, which the path's timing keeps): a posture outside the joint limits or coming
 // within joint_limit_margin_deg of one, a condition number reaching singularity_stop_condition
 // while rising, a loss of the collision model's clearance (keep-out boxes, floor, the arm itself;
 // CollisionModel::checkJointPath between the samples).
 std::string moveBlock(const core::TakePath& path, const std::string& what, const core::SerialChain& chain,
-                      const core::SafetyLimits& limits, const core::CollisionModel& collision, double period_s) {
+                      const core::SafetyLimits& limits, const core::CollisionModel& collision, double step_s) {
   const auto at = [&](double t, const core::JointVector& q) {
     return ", " + fixed(t, 2) + " s into " + what + " (" + fixed(path.duration(), 2) + " s long), at " + posture(q);
   };
   const double margin = limits.joint_limit_margin_deg * core::kRadPerDeg;
-  const double step = 0.5 * period_s;
   core::JointVector q_prev = path.at(0.0);
   double condition_prev = chain.conditionNumber(q_prev), t_prev = 0.0;
   for (long i = 1;; ++i) {
-    const double t = std::min(static_cast<double>(i) * step, path.duration());
+    const double t = std::min(static_cast<double>(i) * step_s, path.duration());
     const core::JointVector q = path.at(t);
     if (const auto outside = chain.limitViolation(q)) return what + " leaves the joint limits: " + *outside + at(t, q);
     for (int j = 0; j < chain.dof(); ++j) {
@@ -114,19 +113,24 @@ std::string moveBlock(const core::TakePath& path, const std::string& what, const
   }
 }
 
-// Why play() must refuse before any motion for the moves the player makes on its own: to the
-// start from `from`, and back to it between loops when the take ends elsewhere.
+// Why play() must refuse before any motion, for the moves of a play: to the start from `from`,
+// the take itself at `speed` (its targets speed * period_s apart in take time), and back to the
+// start between loops when the take ends elsewhere. Each is checked at half its target spacing.
 std::string movesRefusal(const core::SerialChain& chain, const core::StudioConfig& config, const core::Take& take,
-                         const core::Pose& X_WB, const core::JointVector& from, int loops, double period_s) {
+                         const core::TakePath& take_path, const core::Pose& X_WB, const core::JointVector& from,
+                         double speed, int loops, double period_s) {
   // On the caller's thread: its own collision model (the governor's belongs to the player thread).
   const core::CollisionModel collision(chain, config.safety, X_WB, config.X_FT);
   const core::JointVector& start = take.points.front().joints_rad;
   if (const auto to_start = toStartPath(chain, config, from, start))
-    if (std::string why = moveBlock(*to_start, "the move to the start", chain, config.safety, collision, period_s); !why.empty())
+    if (std::string why = moveBlock(*to_start, "the move to the start", chain, config.safety, collision, 0.5 * period_s);
+        !why.empty())
       return why;
+  if (std::string why = moveBlock(take_path, "the take", chain, config.safety, collision, 0.5 * speed * period_s); !why.empty())
+    return why;
   if (loops > 1)
     if (const auto back = toStartPath(chain, config, take.points.back().joints_rad, start))
-      return moveBlock(*back, "the move back to the start between loops", chain, config.safety, collision, period_s);
+      return moveBlock(*back, "the move back to the start between loops", chain, config.safety, collision, 0.5 * period_s);
   return {};
 }
 
@@ -235,7 +239,8 @@ std::string TakePlayer::play(const TakePlayOptions& options) {
   if (why.empty() && active(status().phase)) why = "a play is under way";
   // X_WB is set at construction and never changes: safe to read from here.
   if (why.empty())
-    why = movesRefusal(chain_, config_, take_, governor_.mapping().X_WB(), jointsOf(*robot_->latestState()), options.loops, period_s_);
+    why = movesRefusal(chain_, config_, take_, path_, governor_.mapping().X_WB(), jointsOf(*robot_->latestState()),
+                       options.speed, options.loops, period_s_);
   if (!why.empty()) {
     record(EventKind::Take, "refused " + name + ": " + why);
     return why;
