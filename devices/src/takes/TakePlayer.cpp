@@ -113,12 +113,13 @@ std::string moveBlock(const core::TakePath& path, const std::string& what, const
   }
 }
 
-// Why play() must refuse before any motion, for the moves of a play: to the start from `from`,
-// the take itself at `speed` (its targets speed * period_s apart in take time), and back to the
-// start between loops when the take ends elsewhere. Each is checked at half its target spacing.
+// Why play() must refuse before any motion, for the moves the player makes on its own: to the
+// start from `from`, and back to it between loops when the take ends elsewhere (each checked
+// every half stream period). Not the take itself: a take that grazes the singular stop is held
+// for a few cycles there and catches up within the caps (TakeCli's SIGINT take does), so this
+// rule would refuse takes that play.
 std::string movesRefusal(const core::SerialChain& chain, const core::StudioConfig& config, const core::Take& take,
-                         const core::TakePath& take_path, const core::Pose& X_WB, const core::JointVector& from,
-                         double speed, int loops, double period_s) {
+                         const core::Pose& X_WB, const core::JointVector& from, int loops, double period_s) {
   // On the caller's thread: its own collision model (the governor's belongs to the player thread).
   const core::CollisionModel collision(chain, config.safety, X_WB, config.X_FT);
   const core::JointVector& start = take.points.front().joints_rad;
@@ -126,8 +127,6 @@ std::string movesRefusal(const core::SerialChain& chain, const core::StudioConfi
     if (std::string why = moveBlock(*to_start, "the move to the start", chain, config.safety, collision, 0.5 * period_s);
         !why.empty())
       return why;
-  if (std::string why = moveBlock(take_path, "the take", chain, config.safety, collision, 0.5 * speed * period_s); !why.empty())
-    return why;
   if (loops > 1)
     if (const auto back = toStartPath(chain, config, take.points.back().joints_rad, start))
       return moveBlock(*back, "the move back to the start between loops", chain, config.safety, collision, 0.5 * period_s);
@@ -239,8 +238,8 @@ std::string TakePlayer::play(const TakePlayOptions& options) {
   if (why.empty() && active(status().phase)) why = "a play is under way";
   // X_WB is set at construction and never changes: safe to read from here.
   if (why.empty())
-    why = movesRefusal(chain_, config_, take_, path_, governor_.mapping().X_WB(), jointsOf(*robot_->latestState()),
-                       options.speed, options.loops, period_s_);
+    why = movesRefusal(chain_, config_, take_, governor_.mapping().X_WB(), jointsOf(*robot_->latestState()), options.loops,
+                       period_s_);
   if (!why.empty()) {
     record(EventKind::Take, "refused " + name + ": " + why);
     return why;

@@ -1,7 +1,7 @@
 // The take player against the simulated studio in real time: it goes to the start, plays to the
 // end and stops there; an e-stop mid-take streams no target after it; a dead-man lapse halts; a
 // speed factor over the fastest that fits is refused before any motion, and so is a move to the
-// start or a take that passes a singular posture or a keep-out box; the recorder keeps what
+// start that passes a singular posture or a keep-out box; the recorder keeps what
 // teleoperation streams.
 #include "pamc/core/Units.h"
 #include "pamc/core/safety/CollisionModel.h"
@@ -262,30 +262,6 @@ TEST_F(TakePlayerTest, AMoveToTheStartThroughAWristSingularityOrAKeepOutBoxIsRef
   EXPECT_TRUE(recorded.all().empty());
   EXPECT_LT((trueJoints() - before).cwiseAbs().maxCoeff(), 1e-12);
   blocked.stop();
-  player.stop();
-}
-
-TEST_F(TakePlayerTest, ATakeThroughAWristSingularityIsRefusedBeforeAnyMotion) {
-  // The take itself turns J5 from 35 to -35 deg (the move to its start, from J5 = 70, is clear).
-  const core::SerialChain chain = *core::robotModelByName(config_.robot_model);
-  core::Take take = core::smoothTake({{0.0, deg({0, -20, 100, 0, 35, 0})}, {2.0, deg({0, -20, 100, 0, -35, 0})}}, chain,
-                                     core::takeCaps(chain, config_.safety), config_.X_FT);
-  take.name = "wrist over";
-  TakePlayer player(robot_, config_, take);
-  Recorded recorded;
-  player.setStreamObserver([&](const StreamedTarget& t) { recorded.add(t); });
-  player.start();
-  waitForState();
-  ASSERT_EQ(player.refusal(1.0), "");
-  const core::JointVector before = trueJoints();
-  const std::string why = player.play({1.0, 1});
-  EXPECT_NE(why.find("the take passes near a singular posture: condition number "), std::string::npos) << why;
-  EXPECT_NE(why.find(" s into the take ("), std::string::npos) << why;
-  std::printf("%s\n", why.c_str());
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_TRUE(recorded.all().empty());
-  EXPECT_EQ(player.status().phase, TakePhase::Idle);
-  EXPECT_LT((trueJoints() - before).cwiseAbs().maxCoeff(), 1e-12);
   player.stop();
 }
 

@@ -22,10 +22,10 @@
 //      the play is done with the arm stopped there.
 // play() refuses before any motion when the speed is outside [0.1, 4], loops < 1, or the take
 // at that speed breaks a cap (core::takeLimitBreak), saying the fastest factor that fits; and
-// when the governor would hold the move to the start, the take or the move back between loops
-// on the way (a joint limit or its margin, a singular posture at safety.singularity_stop_condition,
-// a keep-out box, the floor or the arm itself within min_clearance_mm), naming the move, the time
-// into it and the posture.
+// when the governor would hold the move to the start, or back to it between loops, on the way (a
+// joint limit or its margin, a singular posture at safety.singularity_stop_condition, a keep-out
+// box, the floor or the arm itself within min_clearance_mm), naming the move, the time into it
+// and the posture.
 // The dead-man: while playing, heartbeat() at 20 Hz or more; a lapse halts the play.
 //
 // Threading: every public method may be called from any thread. emergencyStop() latches at once
