@@ -2,6 +2,7 @@
 #include "Commands.h"
 #include "StopSignals.h"
 
+#include "pamc/core/CalibrationResult.h"
 #include "pamc/core/Errors.h"
 #include "pamc/core/Formats.h"
 #include "pamc/core/StudioConfig.h"
@@ -16,9 +17,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <thread>
+#include <vector>
 
 namespace pamc::cli {
 namespace {
@@ -66,6 +69,79 @@ int runTakeInfo(const std::vector<std::string>& args) {
                         {"fastest_speed_factor", f.fastest_speed},
                         {"limited_by", f.fastest_limit}};
   std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+// take make --keyframes KEYS.json --path joint|camera [--config STUDIO.json] --out TAKE.json: a
+// keyframed take (core::keyframedTake) for the configuration's robot, timed within its caps.
+// KEYS.json: {"keyframes": [{"t": s, "joints_deg": [...]}, ...]}. The take is named after the
+// output file; an existing file is never overwritten.
+int runTakeMake(const std::vector<std::string>& args) {
+  const CliArgs options(args, {"--keyframes", "--path", "--config", "--out"});
+  if (!options.positional().empty()) throw UsageError("take make: unexpected argument " + options.positional().front());
+  const std::string keys_path = options.required("--keyframes");
+  const std::string path_name = options.required("--path");
+  const std::filesystem::path out = options.required("--out");
+  if (path_name != "joint" && path_name != "camera")
+    throw UsageError("take make: --path must be joint or camera, got \"" + path_name + "\"");
+  const core::KeyframePath path = path_name == "camera" ? core::KeyframePath::Camera : core::KeyframePath::Joint;
+  if (std::filesystem::exists(out)) throw core::InputError("take make: " + out.string() + " exists (a take is never overwritten)");
+  core::StudioConfig config;
+  if (const auto config_path = options.value("--config")) config = core::readStudioConfig(*config_path);
+  const core::SerialChain chain = chainOf(config.robot_model);
+
+  // The keyframes, each error naming the file, the keyframe and the key.
+  const nlohmann::json doc = core::readJsonFile(keys_path);
+  const auto reject = [&](const std::string& where, const std::string& why) {
+    throw core::InputError(keys_path + ": " + where + ": " + why);
+  };
+  if (!doc.is_object()) reject("top level", "expected an object {\"keyframes\": [...]}");
+  for (const auto& [key, value] : doc.items())
+    if (key != "keyframes") reject(key, "unknown key (expected only \"keyframes\")");
+  if (!doc.contains("keyframes") || !doc["keyframes"].is_array()) reject("keyframes", "expected an array of {\"t\", \"joints_deg\"}");
+  const nlohmann::json& list = doc["keyframes"];
+  if (list.size() < 2) reject("keyframes", "a take needs at least 2 keyframes, got " + std::to_string(list.size()));
+  std::vector<core::TakePoint> keyframes;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = "keyframes[" + std::to_string(i) + "]";
+    const nlohmann::json& k = list[i];
+    if (!k.is_object()) reject(where, "expected an object {\"t\", \"joints_deg\"}");
+    for (const auto& [key, value] : k.items())
+      if (key != "t" && key != "joints_deg") reject(where + "." + key, "unknown key (expected \"t\" and \"joints_deg\")");
+    if (!k.contains("t") || !k["t"].is_number() || !std::isfinite(k["t"].get<double>()))
+      reject(where + ".t", "expected a finite number of seconds");
+    const double t = k["t"].get<double>();
+    if (i == 0 && t != 0.0) reject(where + ".t", "the first keyframe must be at t = 0, got " + k["t"].dump());
+    if (i > 0 && !(t > keyframes.back().t_s)) reject(where + ".t", "t must increase strictly: " + k["t"].dump() + " after " + list[i - 1]["t"].dump());
+    if (!k.contains("joints_deg") || !k["joints_deg"].is_array() || k["joints_deg"].size() != static_cast<std::size_t>(chain.dof()))
+      reject(where + ".joints_deg", "expected " + std::to_string(chain.dof()) + " joint angles in degrees for " + chain.name());
+    core::JointVector q(chain.dof());
+    for (int j = 0; j < chain.dof(); ++j) {
+      const nlohmann::json& angle = k["joints_deg"][static_cast<std::size_t>(j)];
+      if (!angle.is_number() || !std::isfinite(angle.get<double>()))
+        reject(where + ".joints_deg[" + std::to_string(j) + "]", "expected a finite number, got " + angle.dump());
+      q[j] = angle.get<double>() * core::kRadPerDeg;
+    }
+    if (const auto outside = chain.limitViolation(q)) reject(where + ".joints_deg", *outside);
+    keyframes.push_back({t, q});
+  }
+
+  core::Take take;
+  try {
+    take = core::keyframedTake(keyframes, path, chain, core::takeCaps(chain, config.safety), config.X_FT);
+  } catch (const core::InputError& e) {
+    throw core::InputError(keys_path + ": " + e.what());  // "keyframes: keyframe 3 is in another arm configuration ..."
+  }
+  take.name = out.stem().string();
+  take.created = core::utcTimestampNow();
+  core::writeTake(out, take);
+  std::cout << nlohmann::json{{"take", out.string()},
+                              {"path", core::keyframePathName(path)},
+                              {"keyframes", keyframes.size()},
+                              {"points", take.points.size()},
+                              {"duration_s", take.duration()}}
+                   .dump()
+            << std::endl;
   return 0;
 }
 
@@ -170,11 +246,12 @@ int runTakePlay(const std::vector<std::string>& args) {
 }  // namespace
 
 int runTake(const std::vector<std::string>& args) {
-  if (args.empty()) throw UsageError("take: expected play or info");
+  if (args.empty()) throw UsageError("take: expected play, info or make");
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args.front() == "play") return runTakePlay(rest);
   if (args.front() == "info") return runTakeInfo(rest);
-  throw UsageError("take: expected play or info, got \"" + args.front() + "\"");
+  if (args.front() == "make") return runTakeMake(rest);
+  throw UsageError("take: expected play, info or make, got \"" + args.front() + "\"");
 }
 
 }  // namespace pamc::cli

@@ -62,10 +62,12 @@ constexpr std::array kCommands{
             &pamc::cli::runTrackCamera},
     Command{"take",
             "take play --robot URI --take TAKE.json [--config STUDIO.json] [--calibration RESULT.json] [--speed X] "
-            "[--loop N] [--yes] [--events FILE] | info TAKE.json [--config STUDIO.json]",
+            "[--loop N] [--yes] [--events FILE] | info TAKE.json [--config STUDIO.json] | make --keyframes KEYS.json "
+            "--path joint|camera [--config STUDIO.json] --out TAKE.json",
             "Play a pamc-take/1 through the safety governor (to the start at reduced speed with --yes; exit 4 "
             "halted, 2 refused before motion, 130 on SIGINT), or print its duration, peak joint speeds and fastest "
-            "speed factor.",
+            "speed factor, or make a keyframed take through KEYS.json's postures (a C2 path in joint or camera space, "
+            "timed within the caps; never overwrites).",
             &pamc::cli::runTake},
     Command{"experiment", "experiment --scenario paper|default --repeat N --out DIR [--seed S] [--crbm-error-mm X] [--crbm-error-deg X]",
             "Rerun the paper's comparison on the simulated studio: N PAMC, multi-pose (2, 3, 6, 12 postures) and "

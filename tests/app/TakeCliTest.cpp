@@ -244,3 +244,46 @@ TEST_F(TakeCli, SigintDuringPlaySlowStopsTheRobotAndExits130) {
   EXPECT_GE(last_target, 0);
   EXPECT_GT(last_slow_stop, last_target) << "a movej_canfd reached the controller after set_arm_slow_stop";
 }
+
+// take make: a keyframed take from KEYS.json in joint or camera space, written atomically and
+// never over an existing file; bad keyframes and another arm configuration exit 2 naming them.
+TEST_F(TakeCli, MakeWritesAKeyframedTakeInJointOrCameraSpaceAndRefusesBadKeyframes) {
+  const fs::path keys = dir_ / "keys.json";
+  std::ofstream(keys) << R"({"keyframes": [{"t": 0, "joints_deg": [0, -20, 100, 0, 70, 0]},
+                                          {"t": 1.5, "joints_deg": [20, -10, 95, 10, 75, 10]},
+                                          {"t": 3, "joints_deg": [30, -25, 105, 0, 65, 20]}]})";
+  for (const std::string path : {"joint", "camera"}) {
+    const fs::path out = dir_ / (path + ".json");
+    const CliRun made = runCli("take make --keyframes " + keys.string() + " --path " + path + config() + " --out " + out.string());
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+    const nlohmann::json line = nlohmann::json::parse(made.out);
+    EXPECT_EQ(line.at("path"), path);
+    EXPECT_EQ(line.at("keyframes"), 3);
+    const Take take = readTake(out);
+    EXPECT_EQ(take.name, path);
+    EXPECT_EQ(take.interpolation, TakeInterpolation::Smooth);
+    EXPECT_GE(take.duration(), 3.0);
+    EXPECT_EQ(take.points.size(), line.at("points").get<std::size_t>());
+    EXPECT_EQ(path == "joint", take.points.size() == 3u) << take.points.size();  // the camera path is sampled densely
+    // Never overwritten.
+    const CliRun again = runCli("take make --keyframes " + keys.string() + " --path " + path + " --out " + out.string());
+    EXPECT_EQ(again.exit_code, 2);
+    EXPECT_NE(again.err.find("exists"), std::string::npos) << again.err;
+    EXPECT_EQ(readTake(out).points.size(), take.points.size());
+  }
+  // Keyframe 3 in another arm configuration (keyframe 2's pose with the wrist flipped).
+  std::ofstream(dir_ / "flipped.json") << R"({"keyframes": [{"t": 0, "joints_deg": [0, -20, 100, -10, 70, 15]},
+                                                            {"t": 1, "joints_deg": [10, -15, 95, -5, 75, 20]},
+                                                            {"t": 2, "joints_deg": [10, -15, 95, 175, -75, 200]}]})";
+  const CliRun flipped = runCli("take make --keyframes " + (dir_ / "flipped.json").string() + " --path camera --out " +
+                                (dir_ / "f.json").string());
+  EXPECT_EQ(flipped.exit_code, 2);
+  EXPECT_NE(flipped.err.find("flipped.json: keyframes: keyframe 3 is in another arm configuration"), std::string::npos) << flipped.err;
+  EXPECT_FALSE(fs::exists(dir_ / "f.json"));
+  // Bad input names the file, the keyframe and the key.
+  std::ofstream(dir_ / "bad.json") << R"({"keyframes": [{"t": 0, "joints_deg": [0, -20, 100, 0, 70, 0]}, {"t": 0, "joints_deg": [0, -20, 100, 0, 70, 0]}]})";
+  const CliRun bad = runCli("take make --keyframes " + (dir_ / "bad.json").string() + " --path joint --out " + (dir_ / "b.json").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.json: keyframes[1].t: t must increase strictly"), std::string::npos) << bad.err;
+  EXPECT_EQ(runCli("take make --keyframes " + keys.string() + " --path spline --out " + (dir_ / "s.json").string()).exit_code, 2);
+}
