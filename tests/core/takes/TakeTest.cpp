@@ -362,6 +362,22 @@ TEST(CameraPathTake, ColinearKeyframesKeepTheCameraOnTheirLineWhereTheJointPathL
               camera_off, joint_off, camera.points.size(), camera.duration());
 }
 
+TEST(CameraPathTake, TurnsTheWayTheKeyframesTurnPastHalfATurn) {
+  // The camera rolled by J6 100 deg, then 100 deg more (200 deg from the first keyframe): its
+  // rotation vectors are unwrapped, so the path keeps turning the same way (the principal
+  // logarithm of 200 deg is 160 deg the other way, which would end at J6 = -160, not 200).
+  const SerialChain chain = rm65b();
+  const TakeCaps caps = takeCaps(chain, SafetyLimits());
+  const Pose X_FT = StudioConfig().X_FT;
+  const std::vector<TakePoint> keys{{0.0, deg({0, -20, 100, 0, 70, 0})},
+                                    {2.0, deg({0, -20, 100, 0, 70, 100})},
+                                    {4.0, deg({0, -20, 100, 0, 70, 200})}};
+  const Take take = keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9);
+  EXPECT_EQ((take.points.back().joints_rad - keys.back().joints_rad).cwiseAbs().maxCoeff(), 0.0);
+  for (std::size_t i = 1; i < take.points.size(); ++i)
+    EXPECT_GE(take.points[i].joints_rad[5], take.points[i - 1].joints_rad[5] - 1e-9) << i;
+}
+
 TEST(CameraPathTake, RefusesAKeyframeInAnotherArmConfiguration) {
   const SerialChain chain = rm65b();
   const TakeCaps caps = takeCaps(chain, SafetyLimits());
