@@ -533,7 +533,6 @@ std::vector<TakePoint> cameraPathPostures(const std::vector<TakePoint>& keyframe
                          "previous keyframe or join the keyframes in joint space");
       }
       if (!solved.ok()) {
-        if (solved.status == IkStatus::Singular) checkCondition(solved.joints, t, where);  // names the singularity
         const char* what = solved.status == IkStatus::Singular      ? "passes near a singular posture"
                            : solved.status == IkStatus::JointLimits ? "leaves the joint limits"
                                                                     : "cannot be followed";
