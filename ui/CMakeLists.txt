@@ -38,6 +38,10 @@ add_library(pamc_ui
   include/pamc/ui/OutputPanel.h
   include/pamc/ui/Studio.h
   include/pamc/ui/TeleopPanel.h
+  include/pamc/ui/DeadmanHold.h
+  include/pamc/ui/NewFile.h
+  include/pamc/ui/TakeTimeline.h
+  include/pamc/ui/TakesPanel.h
   include/pamc/ui/Theme.h
   src/CalibrationPanel.cpp
   src/CalibrationStore.cpp
@@ -51,6 +55,10 @@ add_library(pamc_ui
   src/RobotPose.h
   src/Studio.cpp
   src/TeleopPanel.cpp
+  src/DeadmanHold.cpp
+  src/NewFile.cpp
+  src/TakeTimeline.cpp
+  src/TakesPanel.cpp
   src/Theme.cpp
   include/pamc/ui/DemoScene.h
   include/pamc/ui/MainWindow.h

@@ -6,6 +6,8 @@
 #include "pamc/ui/MainWindow.h"
 #include "pamc/ui/MultiPosePanel.h"
 #include "pamc/ui/Studio.h"
+#include "pamc/ui/TakeTimeline.h"
+#include "pamc/ui/TakesPanel.h"
 #include "pamc/ui/TeleopPanel.h"
 
 #include <QDateTime>
@@ -16,6 +18,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 
 namespace pamc::studio {
 
@@ -96,11 +99,46 @@ void showMultiPose(ui::Studio& studio, ui::MainWindow& window, std::function<voi
   if (!panel->planPoses()) finish(QObject::tr("multi-pose plan not started: %1").arg(panel->message()));
 }
 
+// A keyframed take made on the Takes panel from the robot's posture and three others near it
+// (the operator would jog the robot between them), on its timeline, scrubbed to show the ghost.
+void showTakes(ui::Studio& studio, ui::MainWindow& window, std::function<void(const QString&)> done) {
+  ui::TakesPanel* panel = studio.takesPanel();
+  panel->show();
+  panel->raise();
+  const auto state = studio.session()->latestRobotState();
+  if (!state) return done(QObject::tr("no robot state"));
+  const core::JointVector q0 =
+      Eigen::Map<const core::JointVector>(state->joints_rad.data(), static_cast<Eigen::Index>(state->joints_rad.size()));
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  // A slow pan to the left with a dip, and back up: offsets of J1, J2, J3 and J5, in degrees.
+  const double moves[][4] = {{0, 0, 0, 0}, {-18, 6, -8, 4}, {-34, 12, -14, 2}, {-46, 4, -6, -6}};
+  panel->setName(QStringLiteral("dolly left"));
+  panel->clearKeyframes();
+  double t = 0.0;
+  for (const auto& m : moves) {
+    core::JointVector q = q0;
+    q[0] += m[0] * kDeg;
+    q[1] += m[1] * kDeg;
+    q[2] += m[2] * kDeg;
+    if (q.size() > 4) q[4] += m[3] * kDeg;
+    if (!panel->addKeyframeAt(t, q)) return done(QObject::tr("keyframe not added: %1").arg(panel->message()));
+    t += 2.0;
+  }
+  panel->setKeyframePath(core::KeyframePath::Joint);
+  if (!panel->makeTake()) return done(panel->message());
+  QTimer::singleShot(300, &studio, [&studio, &window, panel, done] {
+    window.resizeDocks({panel}, {std::min(560, window.width() * 40 / 100)}, Qt::Horizontal);
+    panel->timeline()->setScrubTime(panel->selectedTake()->duration() * 0.62);
+    studio.updateScene();
+    QTimer::singleShot(500, &studio, [done] { done(QString()); });
+  });
+}
+
 }  // namespace
 
 QStringList screenshotPageNames() {
   return {QStringLiteral("main"), QStringLiteral("pamc"), QStringLiteral("multi-pose"), QStringLiteral("teleop"),
-          QStringLiteral("deviation"), QStringLiteral("comparison")};
+          QStringLiteral("deviation"), QStringLiteral("comparison"), QStringLiteral("takes")};
 }
 
 void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWindow& window,
@@ -142,6 +180,11 @@ void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWind
         }
         QTimer::singleShot(1000, &studio, [done] { done(QString()); });  // the state and bars settle
       }, done);
+    }, done);
+  }
+  if (page == QLatin1String("takes")) {
+    return whenDataArrives(studio, [&studio, &window, done] {
+      calibratePamc(studio, true, [&studio, &window, done] { showTakes(studio, window, done); }, done);
     }, done);
   }
   if (page == QLatin1String("deviation")) {

@@ -17,6 +17,7 @@ pamc_add_test(pamc-ui-tests ui
     StudioFlowTest.cpp
     StudioScreenshotPagesTest.cpp
     StudioSettingsTest.cpp
+    TakesPanelTest.cpp
     TeleopSafetyTest.cpp
   LIBS pamc::ui Qt6::Test Qt6::Network Qt6::Charts)
 # TestTiming.h: time limits widened only under the sanitizers.

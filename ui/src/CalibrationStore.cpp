@@ -1,6 +1,7 @@
 #include "pamc/ui/CalibrationStore.h"
 
 #include "pamc/core/Formats.h"
+#include "pamc/ui/NewFile.h"
 
 #include <QDir>
 #include <QFileInfo>
@@ -13,13 +14,6 @@ namespace {
 
 QStringList historyFiles(const QString& folder) {
   return QDir(folder).entryList({QStringLiteral("*.json")}, QDir::Files, QDir::Name);
-}
-
-// The result's creation time as it appears in file names: 20261213T180000Z.
-QString stamp(const core::CalibrationResult& result) {
-  QDateTime created = QDateTime::fromString(QString::fromStdString(result.created), Qt::ISODate);
-  if (!created.isValid()) created = QDateTime::currentDateTimeUtc();
-  return created.toUTC().toString(QStringLiteral("yyyyMMdd'T'HHmmss'Z'"));
 }
 
 // The time a result was created, or the file's modification time.
@@ -43,20 +37,13 @@ CalibrationStore::CalibrationStore(const QString& historyFolder, QObject* parent
     : QObject(parent), folder_(historyFolder) {}
 
 QString CalibrationStore::save(const core::CalibrationResult& result, QString* error) {
-  if (!QDir().mkpath(folder_)) {
-    if (error) *error = tr("%1: cannot create the history folder").arg(folder_);
-    return {};
-  }
-  const QString base = QString::fromStdString(result.method) + QLatin1Char('-') + stamp(result);
-  QString path = QDir(folder_).filePath(base + QStringLiteral(".json"));
-  for (int n = 2; QFileInfo::exists(path); ++n)
-    path = QDir(folder_).filePath(QStringLiteral("%1-%2.json").arg(base).arg(n));
-  try {
-    core::writeResult(path.toStdString(), result);
-  } catch (const std::exception& e) {
-    if (error) *error = QString::fromUtf8(e.what());
-    return {};
-  }
+  // Named after the result's creation time (20261213T180000Z); never over an existing file.
+  const QString base = QString::fromStdString(result.method) + QLatin1Char('-') +
+                       fileStamp(QString::fromStdString(result.created));
+  const QString path = writeNewFile(
+      folder_, base, QStringLiteral(".json"), [&](const std::filesystem::path& tmp) { core::writeResult(tmp, result); },
+      error);
+  if (path.isEmpty()) return {};
   emit saved(path);
   return path;
 }

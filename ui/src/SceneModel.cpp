@@ -104,15 +104,30 @@ void SceneModel::clearRobot() {
   emit changed(ScenePart::Robot);
 }
 
-void SceneModel::setRobotLinks(std::vector<core::Capsule> links_B) {
-  for (const core::Capsule& link : links_B) {
-    const std::string what = "robot link \"" + link.name + "\"";
+namespace {
+
+void requireDrawable(const std::vector<core::Capsule>& links, const char* whose) {
+  for (const core::Capsule& link : links) {
+    const std::string what = std::string(whose) + " link \"" + link.name + "\"";
     if (!link.a_mm.allFinite() || !link.b_mm.allFinite()) throw std::invalid_argument(what + ": non-finite end");
     if (!(link.radius_mm > 0.0) || !std::isfinite(link.radius_mm))
       throw std::invalid_argument(what + ": radius " + std::to_string(link.radius_mm) + " mm is not positive");
   }
+}
+
+}  // namespace
+
+void SceneModel::setRobotLinks(std::vector<core::Capsule> links_B) {
+  requireDrawable(links_B, "robot");
   robotLinks_ = std::move(links_B);
   emit changed(ScenePart::Robot);
+}
+
+void SceneModel::setGhostArm(std::vector<core::Capsule> links_B) {
+  requireDrawable(links_B, "ghost");
+  if (links_B.empty() && ghostArm_.empty()) return;
+  ghostArm_ = std::move(links_B);
+  emit changed(ScenePart::Ghost);
 }
 
 void SceneModel::setRobotVisuals(std::vector<RobotVisual> visuals_B) {
@@ -282,6 +297,10 @@ std::vector<Eigen::Vector3d> SceneModel::pointsInWorld(bool includeWorkspace) co
     for (const core::KeepOutBox& box : keepOut_)
       for (const Eigen::Vector3d& corner : keepOutCornersInWorld(box)) points.push_back(corner);
   if (ghost_) points.push_back(X_WB * ghost_->translation());
+  for (const core::Capsule& link : ghostArm_) {
+    points.push_back(X_WB * link.a_mm);
+    points.push_back(X_WB * link.b_mm);
+  }
   for (const auto& X_BF : planned_) points.push_back(X_WB * X_BF.translation());
   return points;
 }

@@ -106,11 +106,27 @@ void SceneModelUpdater::setCollisionModel(const core::CollisionModel* collision)
   collision_ = collision;
   drawnJoints_.resize(0);
   model_->setClearance(std::nullopt);
+  if (ghostPosture_) setGhostPosture(ghostPosture_);
 }
 
 void SceneModelUpdater::setCommandedJoints(const std::optional<core::JointVector>& q) {
+  commanded_ = q;
+  if (ghostPosture_) return;  // the scrubbed posture has the ghost
   if (q && chain_ && q->size() == chain_->dof()) model_->setGhostFlange(chain_->forward(*q));
   else model_->setGhostFlange(std::nullopt);
+}
+
+void SceneModelUpdater::setGhostPosture(const std::optional<core::JointVector>& q) {
+  const bool fits = q && chain_ && q->size() == chain_->dof() && q->allFinite();
+  if (!fits) {
+    ghostPosture_.reset();
+    model_->setGhostArm({});
+    setCommandedJoints(commanded_);
+    return;
+  }
+  ghostPosture_ = q;
+  model_->setGhostArm(collision_ ? collision_->linkCapsules(*q) : std::vector<core::Capsule>{});
+  model_->setGhostFlange(chain_->forward(*q));
 }
 
 void SceneModelUpdater::tick() {

@@ -16,6 +16,7 @@
 #include "pamc/ui/OutputPanel.h"
 #include "pamc/ui/SceneModel.h"
 #include "pamc/ui/SceneView.h"
+#include "pamc/ui/TakesPanel.h"
 #include "pamc/ui/TeleopPanel.h"
 
 #include "pamc/ui/SceneModelUpdater.h"
@@ -107,6 +108,7 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   auto* comparisonPanel = new ComparisonPanel(store_, window_);
   outputPanel_ = new OutputPanel(window_);
   outputPanel_->setConfig(config_);
+  takesPanel_ = new TakesPanel(session_, store_, config, window_);
   // The default layout (View > Reset Layout), one line a panel: devices on the left, the
   // calibration methods as tabs on the right, teleoperation and the live deviation side by side
   // at the bottom. New panels go in the same way (a tab behind one of these, or an area).
@@ -114,6 +116,9 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->addPanel(calibrationPanel_, Qt::RightDockWidgetArea);
   window_->addPanel(multiPosePanel_, Qt::RightDockWidgetArea, calibrationPanel_);
   window_->addPanel(comparisonPanel, Qt::RightDockWidgetArea, calibrationPanel_);
+  // Takes in the right column (tall enough for its list, keyframes and timeline), so that the
+  // teleoperation panel stays in sight while a take is recorded.
+  window_->addPanel(takesPanel_, Qt::RightDockWidgetArea, calibrationPanel_);
   window_->addPanel(teleopPanel_, Qt::BottomDockWidgetArea, nullptr, 3);
   window_->addPanel(outputPanel_, Qt::BottomDockWidgetArea, teleopPanel_);
   window_->addPanel(deviationChart_, Qt::BottomDockWidgetArea, nullptr, 2);
@@ -124,6 +129,7 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   window_->statusBar()->addPermanentWidget(eventLogLabel_);
   openEventLog();
   teleopPanel_->setEventLog(events_);
+  takesPanel_->setEventLog(events_);
   // The camera tracking output (FreeD) follows the robot and the active calibration.
   connect(session_, &DeviceSession::devicesChanged, outputPanel_, [this] { outputPanel_->setRobot(session_->sharedRobot()); });
   connect(store_, &CalibrationStore::activeChanged, outputPanel_, [this] {
@@ -131,9 +137,25 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   });
   // The multi-pose drive and teleoperation never command the robot together; any stop ends both.
   multiPosePanel_->setRobotBusyCheck([this] {
-    return teleopPanel_->loopRunning() ? tr("teleoperation is armed; disarm it first") : QString();
+    if (teleopPanel_->loopRunning()) return tr("teleoperation is armed; disarm it first");
+    if (takesPanel_->playActive()) return tr("a take is playing (or ready to play); stop it first");
+    return QString();
   });
   connect(teleopPanel_, &TeleopPanel::emergencyStopped, multiPosePanel_, &MultiPosePanel::stop);
+  // Takes: teleoperation's targets are recorded; a take plays only while nothing else drives the
+  // robot (and teleoperation does not arm while a take owns it); the e-stop ends a play at once.
+  teleopPanel_->setTargetObserver(
+      [recorder = takesPanel_->recorder()](double t_s, const core::JointVector& q) { recorder->add(t_s, q); });
+  takesPanel_->setTeleopRunning([this] { return teleopPanel_->loopRunning(); });
+  takesPanel_->setRobotBusyCheck([this] {
+    if (teleopPanel_->loopRunning()) return tr("teleoperation is armed; disarm it first");
+    if (multiPosePanel_->isDriving()) return tr("a multi-pose drive is under way");
+    return QString();
+  });
+  teleopPanel_->setArmCheck([this] {
+    return takesPanel_->playActive() ? tr("a take is playing (or ready to play); stop it first") : QString();
+  });
+  connect(teleopPanel_, &TeleopPanel::emergencyStopped, takesPanel_, &TakesPanel::emergencyStop);
 
   createFileActions();
   // The scene is fed by its own steady timer (SceneModelUpdater), not by the session's poll.
@@ -177,6 +199,8 @@ Studio::Studio(MainWindow* window, StudioStartup startup)
   connect(teleopPanel_, &TeleopPanel::commandChanged, this, [this] {
     sceneFeed_->setCommandedJoints(teleopPanel_->status().last_command);
   });
+  // The scrubbed take's posture as the ghost arm.
+  connect(takesPanel_, &TakesPanel::ghostChanged, this, [this] { sceneFeed_->setGhostPosture(takesPanel_->ghostPosture()); });
   statusTimer_->setInterval(1000);
   connect(statusTimer_, &QTimer::timeout, this, &Studio::updateStatus);
   statusTimer_->start();
@@ -262,8 +286,9 @@ void Studio::rebuildCollisionModel() {
 
 Studio::~Studio() {
   window_->removeEventFilter(this);
-  // Teleoperation and a multi-pose drive end before the devices they drive are closed.
+  // Teleoperation, a take and a multi-pose drive end before the devices they drive are closed.
   teleopPanel_->disarm();
+  takesPanel_->stopPlay();
   multiPosePanel_->stop();
 }
 
@@ -370,9 +395,11 @@ bool Studio::saveConfig(const QString& path, QString* error) {
 void Studio::setConfig(const core::StudioConfig& config) {
   // A running loop was built from the old limits and mounts: it stops before they change.
   if (teleopPanel_->loopRunning()) teleopPanel_->disarm();
+  if (takesPanel_->playActive()) takesPanel_->stopPlay();
   config_ = config;
   sceneFeed_->setConfig(config_);
   outputPanel_->setConfig(config_);
+  takesPanel_->configChanged();
   if (const auto& errors = sceneFeed_->bodyGeometryErrors(); !errors.empty())
     window_->statusBar()->showMessage(
         tr("Body drawn without markers: %1").arg(QString::fromStdString(errors.front())), 15000);

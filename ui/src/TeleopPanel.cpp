@@ -233,6 +233,10 @@ bool TeleopPanel::arm() {
     log(tr("Arm refused: no robot state yet"));
     return false;
   }
+  if (const QString busy = armCheck_ ? armCheck_() : QString(); !busy.isEmpty()) {
+    log(tr("Arm refused: %1").arg(busy));
+    return false;
+  }
   if (!loop_) {
     try {
       const core::StudioConfig config = config_();
@@ -240,6 +244,7 @@ bool TeleopPanel::arm() {
                                                     store_->active()->result.X_WB);
       loopLimits_ = config.safety;
       if (events_) loop_->setEventLog(events_);
+      if (targetObserver_) loop_->setTargetObserver(targetObserver_);
       loop_->start();
     } catch (const std::exception& e) {
       loop_.reset();
@@ -260,6 +265,11 @@ void TeleopPanel::setEventLog(std::shared_ptr<devices::EventLog> log) {
   unconfirmed_.clear();
   if (loop_) loop_->setEventLog(events_);
   readEventLog();
+}
+
+void TeleopPanel::setTargetObserver(std::function<void(double t_s, const core::JointVector& joints)> observer) {
+  targetObserver_ = std::move(observer);
+  if (loop_) loop_->setTargetObserver(targetObserver_);
 }
 
 bool TeleopPanel::reducedSpeed() const { return reduced_->isChecked(); }

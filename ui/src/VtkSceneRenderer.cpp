@@ -410,6 +410,7 @@ struct VtkSceneRenderer::Impl {
   RiderActors camera{"T"}, tracker{SceneModel::kTrackerFrame};
   Ptr<vtkActor> workspace;
   Ptr<vtkActor> ghostAxes, ghostMarker;
+  std::vector<Ptr<vtkActor>> ghostLinks;  // the ghost arm (a take's posture), rebuilt with it
   std::vector<Ptr<vtkActor>> planned;
   std::vector<Ptr<vtkProp>> keepOut;
   Ptr<vtkBillboardTextActor3D> clearanceLabel;
@@ -838,8 +839,23 @@ void VtkSceneRenderer::Impl::syncGhost(const SceneModel& model) {
   remove(ghostAxes);
   remove(ghostMarker);
   ghostAxes = ghostMarker = nullptr;
+  for (const auto& actor : ghostLinks) remove(actor);
+  ghostLinks.clear();
+  if (!style.ghostVisible) return;
+  // The ghost arm: a few translucent capsules, built anew with each posture (a scrub, not a
+  // stream: cheap enough).
+  for (const core::Capsule& c : model.ghostArm()) {
+    Ptr<vtkActor> link = actorFor(capsulePolyData((c.b_mm - c.a_mm).norm(), c.radius_mm));
+    link->GetMapper()->ScalarVisibilityOff();
+    setColour(link->GetProperty(), style.ghostColor);
+    link->GetProperty()->SetOpacity(style.ghostOpacity);
+    link->PickableOff();
+    link->SetUserMatrix(toVtk(model.X_WB() * segmentPose(c.a_mm, c.b_mm)));
+    renderer->AddActor(link);
+    ghostLinks.push_back(link);
+  }
   const auto& ghost = model.ghostFlange();
-  if (!style.ghostVisible || !ghost) return;
+  if (!ghost) return;
   const Ptr<vtkMatrix4x4> X_WGhost = toVtk(model.X_WB() * *ghost);
   ghostAxes = axesActor(style.ghostAxisLength_mm);
   ghostAxes->GetProperty()->SetOpacity(style.ghostOpacity);

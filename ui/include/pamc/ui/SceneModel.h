@@ -146,6 +146,11 @@ class SceneModel : public QObject {
   // The commanded flange pose X_BF_cmd, shown as a translucent ghost; nullopt hides it.
   void setGhostFlange(std::optional<core::Pose> X_BF_cmd);
   const std::optional<core::Pose>& ghostFlange() const { return ghost_; }
+  // The whole arm at another posture than the robot's (a take's, scrubbed on the Takes panel's
+  // timeline): the collision model's link capsules in B, drawn translucent in the ghost's
+  // colour; empty hides it. Throws like setRobotLinks().
+  void setGhostArm(std::vector<core::Capsule> links_B);
+  const std::vector<core::Capsule>& ghostArm() const { return ghostArm_; }
 
   // The flange poses X_BF planned for a multi-pose calibration, drawn as small ghost axes; the
   // pose at index `current` (the one being driven to or captured, -1 none) is highlighted.
@@ -178,6 +183,7 @@ class SceneModel : public QObject {
   std::vector<core::KeepOutBox> keepOut_;
   std::optional<core::Clearance> clearance_;
   std::optional<core::Pose> ghost_;
+  std::vector<core::Capsule> ghostArm_;
   std::vector<core::Pose> planned_;
   int plannedCurrent_ = -1;
 };

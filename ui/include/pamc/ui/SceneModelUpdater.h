@@ -75,6 +75,12 @@ class SceneModelUpdater : public QObject {
   // The commanded joints of teleoperation, drawn as the ghost flange; nullopt (or joints that do
   // not fit the model) hides it.
   void setCommandedJoints(const std::optional<core::JointVector>& q);
+  // A posture to show as the ghost arm (the Takes panel's scrub): the whole arm translucent (the
+  // collision model's capsules) and its flange; while it is set it takes the ghost flange's
+  // place. nullopt (or joints that do not fit the model) hides it and gives the ghost back to
+  // the commanded joints.
+  void setGhostPosture(const std::optional<core::JointVector>& q);
+  const std::optional<core::JointVector>& ghostPosture() const { return ghostPosture_; }
 
   // Feeds the newest device data into the model now (the feed timer does it when data is new).
   void update();
@@ -111,6 +117,8 @@ class SceneModelUpdater : public QObject {
   QString robotGeometryMessage_;
   const core::CollisionModel* collision_ = nullptr;
   std::function<bool()> teleopDriving_;
+  std::optional<core::JointVector> commanded_;     // teleoperation's, for the ghost flange
+  std::optional<core::JointVector> ghostPosture_;  // the scrubbed take's, over it
   std::map<std::string, std::vector<Eigen::Vector3d>> configuredMarkers_;  // body_geometry's layouts (empty: unreadable)
   std::vector<std::string> geometryErrors_;
 

@@ -21,7 +21,8 @@
 // $XDG_STATE_HOME/pamc-studio/events-YYYYMMDD-HHMMSS.jsonl (~/.local/state when unset): the
 // teleoperation loop records arm, engage, release, halts and e-stops into it, the studio itself
 // device connections, disconnections and failures (kind device) and calibrations loaded and
-// applied (kind calibration); the teleoperation panel shows the halts read back from it. A log
+// applied (kind calibration), the Takes panel and its player the takes saved, recorded and
+// played (kind take); the teleoperation panel shows the halts read back from it. A log
 // that cannot be opened or written is said in the status bar, and the app goes on without it.
 // The scene also shows the configuration's keep-out boxes and, while the robot moves, the arm's
 // smallest clearance from the collision model. GUI thread only.
@@ -58,6 +59,7 @@ class DeviationChart;
 class MainWindow;
 class MultiPosePanel;
 class OutputPanel;
+class TakesPanel;
 class TeleopPanel;
 
 struct StudioStartup {
@@ -98,6 +100,8 @@ class Studio : public QObject {
   MultiPosePanel* multiPosePanel() const { return multiPosePanel_; }
   DeviationChart* deviationChart() const { return deviationChart_; }
   TeleopPanel* teleopPanel() const { return teleopPanel_; }
+  TakesPanel* takesPanel() const { return takesPanel_; }
+  SceneModelUpdater* sceneFeed() const { return sceneFeed_; }
 
   // Feeds the newest device data into the scene now (the session's updated() does it).
   void updateScene();
@@ -140,6 +144,7 @@ class Studio : public QObject {
   DeviationChart* deviationChart_;
   TeleopPanel* teleopPanel_;
   OutputPanel* outputPanel_;  // the camera tracking output (FreeD D1)
+  TakesPanel* takesPanel_;    // takes: record, keyframe, play (TakesPanel.h)
   QTimer* statusTimer_;
   QLabel* eventLogLabel_;
   std::shared_ptr<devices::EventLog> events_;

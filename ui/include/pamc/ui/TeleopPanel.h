@@ -63,6 +63,12 @@ class TeleopPanel : public QDockWidget {
   // Where the loops this panel starts record their events, and where the halts list is read
   // from (nullptr: none, the halts come from the loop's memory).
   void setEventLog(std::shared_ptr<devices::EventLog> log);
+  // Called on the loop's thread with every joint target the robot accepted (the Takes panel's
+  // recorder: devices::TakeRecorder::add); given to the running loop and to every loop armed
+  // after. Must be quick.
+  void setTargetObserver(std::function<void(double t_s, const core::JointVector& joints)> observer);
+  // Asked at Arm: a non-empty reason refuses it (another panel drives the robot: a take plays).
+  void setArmCheck(std::function<QString()> check) { armCheck_ = std::move(check); }
 
   // The operator actions (buttons and keys call these).
   bool arm();  // false with the reason in the log when preconditions fail
@@ -111,6 +117,8 @@ class TeleopPanel : public QDockWidget {
   QElapsedTimer sinceBeat_;  // since the last heartbeat (or engage)
   const QEvent* lastEscape_ = nullptr;  // one Esc press is one stop, however far it propagates
   std::shared_ptr<devices::EventLog> events_;
+  std::function<void(double, const core::JointVector&)> targetObserver_;
+  std::function<QString()> armCheck_;
   static constexpr int kReadAttempts = 3;  // failed reads in a row before the file is given up
   std::int64_t eventBytesRead_ = -1;  // size of the log file when last read
   std::size_t eventsShown_ = 0;       // events of the file already looked at
