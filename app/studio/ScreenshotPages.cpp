@@ -17,8 +17,10 @@
 #include <QTimer>
 
 #include <algorithm>
+#include <array>
 #include <memory>
 #include <optional>
+#include <vector>
 
 namespace pamc::studio {
 
@@ -99,8 +101,9 @@ void showMultiPose(ui::Studio& studio, ui::MainWindow& window, std::function<voi
   if (!panel->planPoses()) finish(QObject::tr("multi-pose plan not started: %1").arg(panel->message()));
 }
 
-// A keyframed take made on the Takes panel from the robot's posture and three others near it
-// (the operator would jog the robot between them), on its timeline, scrubbed to show the ghost.
+// Keyframed takes made on the Takes panel from the robot's posture and others near it (the
+// operator would jog the robot between them): one saved before, one saved and on the timeline,
+// scrubbed to show its ghost arm in the 3D view.
 void showTakes(ui::Studio& studio, ui::MainWindow& window, std::function<void(const QString&)> done) {
   ui::TakesPanel* panel = studio.takesPanel();
   panel->show();
@@ -110,25 +113,34 @@ void showTakes(ui::Studio& studio, ui::MainWindow& window, std::function<void(co
   const core::JointVector q0 =
       Eigen::Map<const core::JointVector>(state->joints_rad.data(), static_cast<Eigen::Index>(state->joints_rad.size()));
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
-  // A slow pan to the left with a dip, and back up: offsets of J1, J2, J3 and J5, in degrees.
-  const double moves[][4] = {{0, 0, 0, 0}, {-18, 6, -8, 4}, {-34, 12, -14, 2}, {-46, 4, -6, -6}};
-  panel->setName(QStringLiteral("dolly left"));
-  panel->clearKeyframes();
-  double t = 0.0;
-  for (const auto& m : moves) {
-    core::JointVector q = q0;
-    q[0] += m[0] * kDeg;
-    q[1] += m[1] * kDeg;
-    q[2] += m[2] * kDeg;
-    if (q.size() > 4) q[4] += m[3] * kDeg;
-    if (!panel->addKeyframeAt(t, q)) return done(QObject::tr("keyframe not added: %1").arg(panel->message()));
-    t += 2.0;
-  }
-  panel->setKeyframePath(core::KeyframePath::Joint);
-  if (!panel->makeTake()) return done(panel->message());
+  // Offsets of J1, J2, J3 and J5 from the robot's posture, in degrees, 2 s apart.
+  using Moves = std::vector<std::array<double, 4>>;
+  auto make = [&](const QString& name, const Moves& moves) {
+    panel->setName(name);
+    panel->clearKeyframes();
+    double t = 0.0;
+    for (const auto& m : moves) {
+      core::JointVector q = q0;
+      q[0] += m[0] * kDeg;
+      q[1] += m[1] * kDeg;
+      q[2] += m[2] * kDeg;
+      if (q.size() > 4) q[4] += m[3] * kDeg;
+      if (!panel->addKeyframeAt(t, q)) return false;
+      t += 2.0;
+    }
+    panel->setKeyframePath(core::KeyframePath::Joint);
+    return panel->makeTake() && !panel->saveMadeTake().isEmpty();
+  };
+  if (!make(QStringLiteral("push in"), Moves{{0, 0, 0, 0}, {0, 8, -14, 6}}))
+    return done(QObject::tr("take not made: %1").arg(panel->message()));
+  // A slow pan to the right with a dip, and back up a little.
+  if (!make(QStringLiteral("dolly right"), Moves{{0, 0, 0, 0}, {15, 18, -12, 4}, {30, 36, -26, 8}, {40, 26, -16, -4}}))
+    return done(QObject::tr("take not made: %1").arg(panel->message()));
   QTimer::singleShot(300, &studio, [&studio, &window, panel, done] {
-    window.resizeDocks({panel}, {std::min(560, window.width() * 40 / 100)}, Qt::Horizontal);
-    panel->timeline()->setScrubTime(panel->selectedTake()->duration() * 0.62);
+    // The right column wider and the bottom row lower: the whole panel in sight on a laptop.
+    window.resizeDocks({panel}, {std::min(560, window.width() * 41 / 100)}, Qt::Horizontal);
+    window.resizeDocks({studio.teleopPanel()}, {212}, Qt::Vertical);
+    panel->timeline()->setScrubTime(panel->selectedTake()->duration() * 0.66);
     studio.updateScene();
     QTimer::singleShot(500, &studio, [done] { done(QString()); });
   });

@@ -201,7 +201,8 @@ TEST_F(MainWindowLayout, ResetLayoutPutsEveryPanelBack) {
   auto* devices = child<QDockWidget>(&window_, "DevicePanel");
   auto* deviation = child<QDockWidget>(&window_, "DeviationChart");
   auto* teleop = child<QDockWidget>(&window_, "TeleopPanel");
-  EXPECT_EQ(window_.tabifiedDockWidgets(calibration).size(), 2) << "multi-pose and comparison as its tabs";
+  ASSERT_EQ(areas.value(QStringLiteral("TakesPanel")), Qt::RightDockWidgetArea);
+  EXPECT_EQ(window_.tabifiedDockWidgets(calibration).size(), 3) << "multi-pose, comparison and takes as its tabs";
 
   // What an operator may do to the docks: move, float, close, stack into one area.
   window_.addDockWidget(Qt::RightDockWidgetArea, teleop);
@@ -221,7 +222,7 @@ TEST_F(MainWindowLayout, ResetLayoutPutsEveryPanelBack) {
     EXPECT_EQ(dock->isVisible(), visible.value(dock->objectName())) << name;
     EXPECT_FALSE(dock->isFloating()) << name;
   }
-  EXPECT_EQ(window_.tabifiedDockWidgets(calibration).size(), 2);
+  EXPECT_EQ(window_.tabifiedDockWidgets(calibration).size(), 3);
   EXPECT_TRUE(calibration->isVisible()) << "the first tab is in front";
   expectUsable(window_, QSize(1366, 768));
   expectUsable(window_, QSize(1280, 720));

@@ -39,6 +39,11 @@ void DeadmanHold::end(const QString& why) {
   emit released(why);
 }
 
+void DeadmanHold::cancel() {
+  held_ = false;
+  timer_->stop();
+}
+
 void DeadmanHold::tick() {
   if (!held_) {
     timer_->stop();

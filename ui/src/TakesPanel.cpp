@@ -51,7 +51,10 @@ QString takeName(const core::Take& take) { return take.name.empty() ? QObject::t
 
 QString jointsText(const core::JointVector& q) {
   QStringList parts;
-  for (int j = 0; j < q.size(); ++j) parts << QStringLiteral("J%1 %2").arg(j + 1).arg(q[j] * core::kDegPerRad, 0, 'f', 1);
+  for (int j = 0; j < q.size(); ++j) {
+    const double deg = q[j] * core::kDegPerRad;
+    parts << QStringLiteral("J%1 %2").arg(j + 1).arg(std::abs(deg) < 0.05 ? 0.0 : deg, 0, 'f', 1);
+  }
   return parts.join(QStringLiteral(", ")) + QStringLiteral(" deg");
 }
 
@@ -109,8 +112,8 @@ TakesPanel::TakesPanel(DeviceSession* session, CalibrationStore* store, std::fun
   list_->setHeaderLabels({tr("Take"), tr("Duration"), tr("Points"), tr("Interp."), tr("Fastest")});
   list_->setRootIsDecorated(false);
   list_->setUniformRowHeights(true);
-  list_->setMinimumHeight(90);
-  list_->setMaximumHeight(150);
+  list_->setMinimumHeight(72);
+  list_->setMaximumHeight(120);
   list_->header()->setStretchLastSection(false);
   list_->header()->setSectionResizeMode(0, QHeaderView::Stretch);
   for (int c = 1; c < 5; ++c) list_->header()->setSectionResizeMode(c, QHeaderView::ResizeToContents);
@@ -153,15 +156,16 @@ TakesPanel::TakesPanel(DeviceSession* session, CalibrationStore* store, std::fun
   layout->addLayout(keyRow);
   keyList_ = new QListWidget(body);
   keyList_->setObjectName(QStringLiteral("takeKeyframes"));
-  keyList_->setMinimumHeight(48);
-  keyList_->setMaximumHeight(84);
+  keyList_->setMinimumHeight(40);
+  keyList_->setMaximumHeight(62);
   layout->addWidget(keyList_);
 
   auto* pathRow = new QHBoxLayout;
   path_ = new QComboBox(body);
   path_->setObjectName(QStringLiteral("takeKeyframePath"));
-  path_->addItem(tr("Joint path"), static_cast<int>(core::KeyframePath::Joint));
-  path_->addItem(tr("Camera path"), static_cast<int>(core::KeyframePath::Camera));
+  // The choice in the box's own words: what moves smoothly between the keyframes.
+  path_->addItem(tr("Joint path: joints on a C2 spline"), static_cast<int>(core::KeyframePath::Joint));
+  path_->addItem(tr("Camera path: camera on a smooth path"), static_cast<int>(core::KeyframePath::Camera));
   make_ = new QPushButton(tr("Make take"), body);
   make_->setObjectName(QStringLiteral("takeMake"));
   save_ = new QPushButton(tr("Save"), body);
@@ -170,10 +174,6 @@ TakesPanel::TakesPanel(DeviceSession* session, CalibrationStore* store, std::fun
   pathRow->addWidget(make_);
   pathRow->addWidget(save_);
   layout->addLayout(pathRow);
-  pathNote_ = new QLabel(body);
-  pathNote_->setObjectName(QStringLiteral("takeKeyframePathNote"));
-  pathNote_->setWordWrap(true);
-  layout->addWidget(pathNote_);
 
   // The selected take on its timeline.
   selectedInfo_ = new QLabel(body);
@@ -209,10 +209,10 @@ TakesPanel::TakesPanel(DeviceSession* session, CalibrationStore* store, std::fun
   layout->addLayout(playRow);
   holdButton_ = new QPushButton(tr("Hold to play (Space)"), body);
   holdButton_->setObjectName(QStringLiteral("takeHoldToPlay"));
-  holdButton_->setMinimumHeight(36);
+  holdButton_->setMinimumHeight(32);
   holdButton_->setFocusPolicy(Qt::NoFocus);  // Space is the dead-man, never a click on a focused button
-  layout->addWidget(holdButton_);
   auto* phaseRow = new QHBoxLayout;
+  phaseRow->addWidget(holdButton_);
   phase_ = new QLabel(body);
   phase_->setObjectName(QStringLiteral("takePhase"));
   phase_->setWordWrap(true);
@@ -220,7 +220,7 @@ TakesPanel::TakesPanel(DeviceSession* session, CalibrationStore* store, std::fun
   progress_->setObjectName(QStringLiteral("takeProgress"));
   progress_->setRange(0, 1000);
   progress_->setTextVisible(false);
-  progress_->setMaximumWidth(120);
+  progress_->setMaximumWidth(90);
   phaseRow->addWidget(phase_, 1);
   phaseRow->addWidget(progress_);
   layout->addLayout(phaseRow);
@@ -258,7 +258,7 @@ TakesPanel::TakesPanel(DeviceSession* session, CalibrationStore* store, std::fun
   connect(removeKey_, &QPushButton::clicked, this, [this] { removeKeyframe(keyList_->currentRow()); });
   auto showPath = [this] {
     const bool joint = keyframePath() == core::KeyframePath::Joint;
-    pathNote_->setText(joint ? tr("Joint path: each joint moves smoothly between the keyframes (C2 spline in joint "
+    path_->setToolTip(joint ? tr("Joint path: each joint moves smoothly between the keyframes (C2 spline in joint "
                                   "space); the camera's path between them is what the arm's motion makes it.")
                              : tr("Camera path: the camera moves along a smooth path through the keyframes' camera "
                                   "poses; the joints follow by inverse kinematics."));
@@ -330,10 +330,18 @@ void TakesPanel::refreshList() {
       list_->currentItem() ? entries_[list_->currentItem()->data(0, Qt::UserRole).toInt()].path : QString();
   entries_.clear();
   const QDir dir(takesFolder());
-  // File names start with the creation stamp: by name, reversed, is newest first.
-  for (const QString& file : dir.entryList({QStringLiteral("*.json")}, QDir::Files, QDir::Name | QDir::Reversed)) {
+  // Newest first: file names start with the creation stamp (to the second); within one second,
+  // the later written first.
+  QFileInfoList files = dir.entryInfoList({QStringLiteral("*.json")}, QDir::Files);
+  std::sort(files.begin(), files.end(), [](const QFileInfo& a, const QFileInfo& b) {
+    const QString sa = a.fileName().left(16), sb = b.fileName().left(16);
+    if (sa != sb) return sa > sb;
+    if (a.lastModified() != b.lastModified()) return a.lastModified() > b.lastModified();
+    return a.fileName() > b.fileName();
+  });
+  for (const QFileInfo& file : files) {
     TakeEntry entry;
-    entry.path = dir.filePath(file);
+    entry.path = file.filePath();
     try {
       entry.take = core::readTake(entry.path.toStdString());
       entry.error = studioFigures(*entry.take, config, entry.figures);

@@ -9,7 +9,6 @@
 #include <QComboBox>
 #include <QDateTime>
 #include <QFileInfo>
-#include <QFocusEvent>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QGridLayout>
@@ -70,8 +69,10 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
       session_(session),
       store_(store),
       config_(std::move(config)),
-      timer_(new QTimer(this)),
-      heartbeat_(new QTimer(this)) {
+      hold_(new DeadmanHold(this, [this] {
+        if (loop_) loop_->heartbeat();
+      }, this)),
+      timer_(new QTimer(this)) {
   setObjectName(QStringLiteral("TeleopPanel"));
   auto* body = new QWidget(this);
   auto* grid = new QGridLayout(body);
@@ -196,9 +197,15 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
     if (loop_ && (!session_->hasTracker() || !session_->hasRobot())) endLoop(tr("a device was disconnected"));
     reduced_->setChecked(true);  // a new connection starts at reduced speed again
   });
-  connect(qApp, &QGuiApplication::applicationStateChanged, this, [this](Qt::ApplicationState state) {
-    if (state != Qt::ApplicationActive) releaseBecause(tr("the application became inactive"));
+  hold_->setSpaceActive([this] { return loop_ != nullptr; });
+  connect(hold_, &DeadmanHold::pressed, this, [this] {
+    if (!loop_) return;
+    const auto mode = static_cast<core::TeleopMode>(mode_->currentData().toInt());
+    loop_->engage(mode, scale_->value());  // counts as the first heartbeat
+    // Applied after the engagement, so the operator's choice holds whatever the loop's default.
+    loop_->setReducedSpeed(reduced_->isChecked());
   });
+  connect(hold_, &DeadmanHold::released, this, &TeleopPanel::holdReleased);
   connect(store_, &CalibrationStore::activeChanged, this, [this] {
     if (loop_) endLoop(tr("the active calibration changed: arm again"));
   });
@@ -209,9 +216,6 @@ TeleopPanel::TeleopPanel(DeviceSession* session, CalibrationStore* store, std::f
   timer_->setInterval(50);
   connect(timer_, &QTimer::timeout, this, &TeleopPanel::refresh);
   timer_->start();
-  heartbeat_->setInterval(kHeartbeatMs);
-  heartbeat_->setTimerType(Qt::PreciseTimer);
-  connect(heartbeat_, &QTimer::timeout, this, &TeleopPanel::beat);
   refresh();
 }
 
@@ -243,6 +247,7 @@ bool TeleopPanel::arm() {
       loop_ = std::make_unique<devices::TeleopLoop>(session_->sharedTracker(), session_->sharedRobot(), config,
                                                     store_->active()->result.X_WB);
       loopLimits_ = config.safety;
+      hold_->setTimeoutMs(loopLimits_.deadman_timeout_ms);
       if (events_) loop_->setEventLog(events_);
       if (targetObserver_) loop_->setTargetObserver(targetObserver_);
       loop_->start();
@@ -286,46 +291,19 @@ void TeleopPanel::disarm() {
 
 void TeleopPanel::engage() {
   // A dialog or popup already open would take the release: no hold starts under one.
-  if (QApplication::activeModalWidget() || QApplication::activePopupWidget()) return;
-  engaged_ = true;
-  if (!loop_) return;
-  const auto mode = static_cast<core::TeleopMode>(mode_->currentData().toInt());
-  loop_->engage(mode, scale_->value());  // counts as the first heartbeat
-  // Applied after the engagement, so the operator's choice holds whatever the loop's default.
-  loop_->setReducedSpeed(reduced_->isChecked());
-  sinceBeat_.start();
-  heartbeat_->start();
+  hold_->press();
 }
 
 void TeleopPanel::release() {
-  engaged_ = false;
-  heartbeat_->stop();
+  hold_->cancel();
   if (loop_) loop_->release();
 }
 
-void TeleopPanel::releaseBecause(const QString& why) {
-  if (!engaged_) return;
-  release();
+void TeleopPanel::holdReleased(const QString& why) {
+  if (loop_) loop_->release();
+  if (why.isEmpty()) return;
   engage_->setDown(false);  // the button never sees its mouse release under a dialog
   log(tr("released: %1").arg(why));
-}
-
-void TeleopPanel::beat() {
-  if (!engaged_ || !loop_) {
-    heartbeat_->stop();
-    return;
-  }
-  if (QApplication::activeModalWidget()) return releaseBecause(tr("a dialog is open"));
-  const qint64 gap = sinceBeat_.restart();
-  if (gap > static_cast<qint64>(loopLimits_.deadman_timeout_ms)) {
-    // The GUI thread stalled past the timeout: the loop has let go by itself, and a late
-    // heartbeat must not look like a hold that never ended.
-    releaseBecause(tr("the app did not respond for %1 ms (dead-man timeout %2 ms): press again to engage")
-                       .arg(gap)
-                       .arg(loopLimits_.deadman_timeout_ms, 0, 'f', 0));
-    return;
-  }
-  loop_->heartbeat();
 }
 
 void TeleopPanel::confirmAlignment() {
@@ -333,8 +311,7 @@ void TeleopPanel::confirmAlignment() {
 }
 
 void TeleopPanel::emergencyStop() {
-  engaged_ = false;
-  heartbeat_->stop();
+  hold_->cancel();
   emit emergencyStopped();
   if (loop_) {
     loop_->emergencyStop();  // sends the robot's immediate stop from this thread at once
@@ -352,8 +329,7 @@ void TeleopPanel::endLoop(const QString& why) {
   if (auto robot = session_->sharedRobot()) robot->stopMotion(devices::StopKind::Immediate);
   loop_->stop();
   loop_.reset();
-  engaged_ = false;
-  heartbeat_->stop();
+  hold_->cancel();
   status_ = devices::TeleopStatus{};
   log(tr("teleoperation ended: %1").arg(why));
   refresh();
@@ -469,8 +445,8 @@ void TeleopPanel::refresh() {
   arm_->setText(active ? tr("Disarm") : tr("Arm"));
   engage_->setEnabled(running && status_.state != core::TeleopState::Disabled);
   confirm_->setEnabled(running && status_.state == core::TeleopState::Aligning);
-  mode_->setEnabled(!engaged_);
-  scale_->setEnabled(!engaged_);
+  mode_->setEnabled(!hold_->held());
+  scale_->setEnabled(!hold_->held());
   setUsage(linear_, status_.usage.linear_speed);
   setUsage(angular_, status_.usage.angular_speed);
   setUsage(jointSpeed_, status_.usage.joint_speed);
@@ -485,71 +461,24 @@ void TeleopPanel::refresh() {
 }
 
 bool TeleopPanel::eventFilter(QObject* watched, QEvent* event) {
+  // The dead-man's keys and focus rules are DeadmanHold's; the emergency stop's key is here.
   const QWidget* home = parentWidget() ? parentWidget()->window() : window();
   auto* target = qobject_cast<QWidget*>(watched);
-  // This panel's windows: the main window, and the panel itself when it floats.
   auto ours = [&](const QWidget* w) { return w && (w == home || w == window()); };
-  switch (event->type()) {
-    case QEvent::KeyPress:
-    case QEvent::KeyRelease: {
-      if (!target) break;
-      auto* key = static_cast<QKeyEvent*>(event);
-      const bool inHome = ours(target->window());
-      if (key->key() == Qt::Key_Escape) {
-        if (event->type() == QEvent::KeyRelease) {
-          lastEscape_ = nullptr;
-          break;
-        }
-        // The emergency stop works in every window of the app: a modal dialog blocks the
-        // safety strip's button, never the key. In a dialog the key also does what it does there
-        // (closes it), so the event goes on; an event climbing the parents stops once.
-        if (event != lastEscape_) {
-          lastEscape_ = event;
-          emergencyStop();
-        }
-        if (inHome) return true;
-        break;
+  if ((event->type() == QEvent::KeyPress || event->type() == QEvent::KeyRelease) && target &&
+      static_cast<QKeyEvent*>(event)->key() == Qt::Key_Escape) {
+    if (event->type() == QEvent::KeyRelease) {
+      lastEscape_ = nullptr;
+    } else {
+      // The emergency stop works in every window of the app: a modal dialog blocks the safety
+      // strip's button, never the key. In a dialog the key also does what it does there (closes
+      // it), so the event goes on; an event climbing the parents stops once.
+      if (event != lastEscape_) {
+        lastEscape_ = event;
+        emergencyStop();
       }
-      if (key->key() == Qt::Key_Space && !key->isAutoRepeat()) {
-        // A release anywhere lets go (it may reach another window); a press engages only here.
-        if (event->type() == QEvent::KeyRelease && engaged_) {
-          release();
-          if (inHome) return true;
-          break;
-        }
-        if (inHome && loop_) {
-          if (event->type() == QEvent::KeyPress) engage();
-          return true;
-        }
-      } else if (key->key() == Qt::Key_Space && inHome && loop_) {
-        return true;  // auto-repeat of the held key: neither a click nor a second engagement
-      }
-      break;
+      if (ours(target->window())) return true;
     }
-    case QEvent::Show:
-      // A modal dialog or a popup takes the keyboard and the mouse: the release would go to it.
-      if (engaged_ && target && target->isWindow() && (target->isModal() || target->windowType() == Qt::Popup))
-        releaseBecause(target->isModal() ? tr("a dialog opened") : tr("a menu opened"));
-      break;
-    case QEvent::WindowDeactivate:
-      // Deactivation of our window in favour of any other (the floating panel and the main
-      // window hand the focus to each other without letting go).
-      if (engaged_ && ours(target) && !ours(QApplication::activeWindow()))
-        releaseBecause(tr("the window lost focus"));
-      break;
-    case QEvent::FocusOut:
-      // The keyboard focus left our windows for another window (not a move between widgets).
-      if (engaged_ && target && ours(target->window()) &&
-          static_cast<QFocusEvent*>(event)->reason() == Qt::ActiveWindowFocusReason &&
-          !ours(QApplication::activeWindow()))
-        releaseBecause(tr("the window lost focus"));
-      break;
-    case QEvent::ApplicationDeactivate:
-      // A key release that goes to another application must not keep it engaged.
-      releaseBecause(tr("the application was deactivated"));
-      break;
-    default:
-      break;
   }
   return QDockWidget::eventFilter(watched, event);
 }

@@ -1,7 +1,6 @@
 #pragma once
 // The dead-man as a heartbeat, for a panel that moves the robot only while the operator holds a
-// key or a button (the Takes panel's hold-to-play; TeleopPanel has its own copy of this logic,
-// older, with its Esc handling woven in). While held, a precise timer calls the beat function
+// key or a button (TeleopPanel's hold-to-engage, the Takes panel's hold-to-play). While held, a precise timer calls the beat function
 // every kHeartbeatMs (25 Hz, above the 20 Hz the robot side needs); the robot side lets go by
 // itself after its timeout without one, so a stalled GUI thread lets go of the robot.
 //
@@ -52,6 +51,8 @@ class DeadmanHold : public QObject {
   void release() { end(QString()); }
   // Lets go for another reason than the operator's release, and says why in released(why).
   void releaseBecause(const QString& why) { end(why); }
+  // Ends the hold without released() (the owner stops the robot another way: an e-stop).
+  void cancel();
   bool held() const { return held_; }
 
  signals:

@@ -197,7 +197,6 @@ class TakesPanel : public QDockWidget {
   QPushButton* removeKey_;
   QListWidget* keyList_;
   QComboBox* path_;
-  QLabel* pathNote_;
   QPushButton* make_;
   QPushButton* save_;
   TakeTimeline* timeline_;

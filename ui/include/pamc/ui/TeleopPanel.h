@@ -7,7 +7,7 @@
 // always-visible safety strip, and the Esc key in every window of the app, modal dialogs included)
 // stops the robot at once, with or without teleoperation running.
 //
-// The dead-man is a heartbeat: while Space or the button is held, a timer calls
+// The dead-man is a heartbeat (DeadmanHold): while Space or the button is held, a timer calls
 // TeleopLoop::heartbeat() every kHeartbeatMs, and the loop releases by itself after
 // safety.deadman_timeout_ms without one, so a stalled GUI thread lets go of the robot. The panel
 // lets go at once when the main window loses focus or is deactivated, the application becomes
@@ -25,8 +25,9 @@
 #include "pamc/devices/EventLog.h"
 #include "pamc/devices/teleop/TeleopLoop.h"
 
+#include "pamc/ui/DeadmanHold.h"
+
 #include <QDockWidget>
-#include <QElapsedTimer>
 
 #include <cstdint>
 #include <functional>
@@ -52,7 +53,7 @@ class TeleopPanel : public QDockWidget {
 
  public:
   // The heartbeat period while the dead-man is held: 25 Hz, above the loop's 20 Hz minimum.
-  static constexpr int kHeartbeatMs = 40;
+  static constexpr int kHeartbeatMs = DeadmanHold::kHeartbeatMs;
 
   TeleopPanel(DeviceSession* session, CalibrationStore* store, std::function<core::StudioConfig()> config,
               QWidget* parent = nullptr);
@@ -80,7 +81,7 @@ class TeleopPanel : public QDockWidget {
 
   bool loopRunning() const { return static_cast<bool>(loop_); }
   // The operator holds the dead-man (Space or the engage button) and the heartbeat runs.
-  bool deadmanHeld() const { return engaged_; }
+  bool deadmanHeld() const { return hold_->held(); }
   bool reducedSpeed() const;
   // The loop's status (Disabled when no loop runs), as last read by the timer or refresh().
   const devices::TeleopStatus& status() const { return status_; }
@@ -101,9 +102,8 @@ class TeleopPanel : public QDockWidget {
   void endLoop(const QString& why);
   void log(const QString& line, const QDateTime& when);
   void log(const QString& line);
-  // Lets go of the dead-man because of something other than the operator's release, and says why.
-  void releaseBecause(const QString& why);
-  void beat();
+  // The dead-man let go (why empty: the operator's release; else said in the log).
+  void holdReleased(const QString& why);
   void readEventLog();
   void showClearance();
 
@@ -113,8 +113,7 @@ class TeleopPanel : public QDockWidget {
   std::unique_ptr<devices::TeleopLoop> loop_;
   core::SafetyLimits loopLimits_;  // those the running loop was built with
   devices::TeleopStatus status_;
-  bool engaged_ = false;  // the dead-man is held
-  QElapsedTimer sinceBeat_;  // since the last heartbeat (or engage)
+  DeadmanHold* hold_;  // the dead-man: Space or the engage button held
   const QEvent* lastEscape_ = nullptr;  // one Esc press is one stop, however far it propagates
   std::shared_ptr<devices::EventLog> events_;
   std::function<void(double, const core::JointVector&)> targetObserver_;
@@ -144,7 +143,6 @@ class TeleopPanel : public QDockWidget {
   QLabel* clearance_;
   QListWidget* halts_;
   QTimer* timer_;
-  QTimer* heartbeat_;
 };
 
 }  // namespace pamc::ui
