@@ -251,7 +251,16 @@ TEST_F(TakesFixture, KeyframesMakeATakeThatScrubsAsAGhostAndPlaysToDone) {
   ASSERT_TRUE(scene.ghostFlange().has_value());
   EXPECT_LT((scene.ghostFlange()->translation() - chain->forward(path.at(made.duration() / 2)).translation()).norm(), 1e-9);
   const Eigen::Vector3d middle = scene.ghostFlange()->translation();
-  takes->timeline()->setScrubTime(made.duration());
+  // The ghost arm is the take's posture, not the robot's: its last link stands elsewhere.
+  ASSERT_FALSE(scene.robotLinks().empty());
+  EXPECT_GT((scene.ghostArm().back().b_mm - scene.robotLinks().back().b_mm).norm(), 5.0);
+  // Dragging on the timeline scrubs: the end of the bar is the end of the take.
+  auto* timeline = takes->timeline();
+  QTest::mousePress(timeline, Qt::LeftButton, {}, QPoint(timeline->xAt(made.duration() * 0.25), timeline->height() / 2));
+  QTest::mouseMove(timeline, QPoint(timeline->width() - 1, timeline->height() / 2));
+  QTest::mouseRelease(timeline, Qt::LeftButton, {}, QPoint(timeline->width() - 1, timeline->height() / 2));
+  ASSERT_TRUE(timeline->scrubTime().has_value());
+  EXPECT_NEAR(*timeline->scrubTime(), made.duration(), 1e-9);
   EXPECT_GT((scene.ghostFlange()->translation() - middle).norm(), 1.0) << "the ghost did not follow the scrub";
 
   // Saved, then played: ready after the confirmation, moving only while Space is held.
@@ -296,6 +305,41 @@ TEST_F(TakesFixture, KeyframesMakeATakeThatScrubsAsAGhostAndPlaysToDone) {
   releaseSpace();
   EXPECT_EQ(takes->phaseText(), QStringLiteral("AT THE START"));
   EXPECT_LT((joints() - made.points.front().joints_rad).cwiseAbs().maxCoeff(), 0.15 * core::kRadPerDeg);
+}
+
+TEST_F(TakesFixture, TheCameraPathIsMadeOrRefusedWithItsReasonAndNoGhostWithoutATake) {
+  ASSERT_NO_FATAL_FAILURE(keyframes({6.0, 12.0}));
+  takes->setKeyframePath(core::KeyframePath::Camera);
+  EXPECT_EQ(takes->keyframePath(), core::KeyframePath::Camera);
+  auto* save = child<QPushButton>(takes, "takeSave");
+  ASSERT_NE(save, nullptr);
+  if (takes->makeTake()) {
+    // Where keyframedTake's camera path is built: a smooth take through the camera poses.
+    EXPECT_EQ(takes->madeTake()->interpolation, core::TakeInterpolation::Smooth);
+    EXPECT_TRUE(save->isEnabled());
+  } else {
+    // Refused like any other: the path named, the reason core gives, nothing to save or play.
+    EXPECT_TRUE(takes->message().startsWith(QStringLiteral("No take made (Camera path): "))) << takes->message().toStdString();
+    EXPECT_GT(takes->message().size(), 30);
+    EXPECT_FALSE(takes->madeTake().has_value());
+    EXPECT_FALSE(save->isEnabled());
+  }
+  // The joint path from the same keyframes is made.
+  takes->setKeyframePath(core::KeyframePath::Joint);
+  ASSERT_TRUE(takes->makeTake()) << takes->message().toStdString();
+  takes->timeline()->setScrubTime(1.0);
+  EXPECT_FALSE(window.sceneModel()->ghostArm().empty());
+  // Another, unreadable, selection: no take on the timeline, no ghost.
+  const QString folder = takes->takesFolder();
+  ASSERT_TRUE(QDir().mkpath(folder));
+  QFile bad(QDir(folder).filePath(QStringLiteral("20261218T150000Z-bad.json")));
+  ASSERT_TRUE(bad.open(QIODevice::WriteOnly));
+  bad.write("{not json");
+  bad.close();
+  takes->refreshList();
+  EXPECT_FALSE(takes->selectEntry(0));
+  EXPECT_TRUE(window.sceneModel()->ghostArm().empty());
+  EXPECT_FALSE(takes->timeline()->scrubTime().has_value());
 }
 
 TEST_F(TakesFixture, ASpeedTheTakeCannotKeepIsRefusedBeforeAnythingMoves) {
