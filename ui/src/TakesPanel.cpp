@@ -320,7 +320,10 @@ void TakesPanel::record(const QString& detail) {
   if (events_) events_->record(devices::EventKind::Take, detail.toStdString());
 }
 
-void TakesPanel::configChanged() { refreshList(); }
+void TakesPanel::configChanged() {
+  cache_.clear();  // the figures are against the configuration's caps
+  refreshList();
+}
 
 // ---- the list ---------------------------------------------------------------------------------
 
@@ -339,17 +342,25 @@ void TakesPanel::refreshList() {
     if (a.lastModified() != b.lastModified()) return a.lastModified() > b.lastModified();
     return a.fileName() > b.fileName();
   });
+  std::map<QString, CachedEntry> seen;
   for (const QFileInfo& file : files) {
-    TakeEntry entry;
-    entry.path = file.filePath();
-    try {
-      entry.take = core::readTake(entry.path.toStdString());
-      entry.error = studioFigures(*entry.take, config, entry.figures);
-    } catch (const std::exception& e) {
-      entry.error = QString::fromUtf8(e.what());
+    const auto cached = cache_.find(file.filePath());
+    if (cached != cache_.end() && cached->second.modified == file.lastModified() && cached->second.size == file.size()) {
+      entries_.push_back(cached->second.entry);
+    } else {
+      TakeEntry entry;
+      entry.path = file.filePath();
+      try {
+        entry.take = core::readTake(entry.path.toStdString());
+        entry.error = studioFigures(*entry.take, config, entry.figures);
+      } catch (const std::exception& e) {
+        entry.error = QString::fromUtf8(e.what());
+      }
+      entries_.push_back(std::move(entry));
     }
-    entries_.push_back(std::move(entry));
+    seen[file.filePath()] = CachedEntry{file.lastModified(), file.size(), entries_.back()};
   }
+  cache_ = std::move(seen);
   const QSignalBlocker block(list_);
   list_->clear();
   QTreeWidgetItem* reselect = nullptr;

@@ -1,7 +1,8 @@
 #pragma once
 // The calibrations the operator has kept, and the one in force. Saved results are pamc-result/1
 // files in a history folder, one new file per save (named after its creation time, never
-// overwriting: a clash gets a numeric suffix), written atomically by core::writeResult. The
+// overwriting, even when another writer takes the name at the same moment: a clash gets a numeric
+// suffix; NewFile.h), written whole by core::writeResult before it is published. The
 // active calibration is the X_WB that the 3D view and teleoperation use; applying one emits
 // activeChanged().
 //

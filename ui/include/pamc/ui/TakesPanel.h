@@ -40,9 +40,11 @@
 #include "pamc/devices/takes/TakePlayer.h"
 #include "pamc/devices/takes/TakeRecorder.h"
 
+#include <QDateTime>
 #include <QDockWidget>
 #include <QString>
 
+#include <map>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -175,6 +177,13 @@ class TakesPanel : public QDockWidget {
   std::function<bool(const QString&)> confirm_;
 
   std::vector<TakeEntry> entries_;
+  // What the list read, by file: read again when its size or time changes, or the configuration.
+  struct CachedEntry {
+    QDateTime modified;
+    qint64 size = -1;
+    TakeEntry entry;
+  };
+  std::map<QString, CachedEntry> cache_;
   std::optional<core::Take> selected_;
   std::optional<core::TakePath> selectedPath_;
   std::vector<core::TakePoint> keyframes_;
