@@ -6,6 +6,8 @@
 #include "pamc/ui/MainWindow.h"
 #include "pamc/ui/MultiPosePanel.h"
 #include "pamc/ui/Studio.h"
+#include "pamc/ui/TakeTimeline.h"
+#include "pamc/ui/TakesPanel.h"
 #include "pamc/ui/TeleopPanel.h"
 
 #include <QDateTime>
@@ -15,7 +17,10 @@
 #include <QTimer>
 
 #include <algorithm>
+#include <array>
 #include <memory>
+#include <optional>
+#include <vector>
 
 namespace pamc::studio {
 
@@ -96,11 +101,56 @@ void showMultiPose(ui::Studio& studio, ui::MainWindow& window, std::function<voi
   if (!panel->planPoses()) finish(QObject::tr("multi-pose plan not started: %1").arg(panel->message()));
 }
 
+// Keyframed takes made on the Takes panel from the robot's posture and others near it (the
+// operator would jog the robot between them): one saved before, one saved and on the timeline,
+// scrubbed to show its ghost arm in the 3D view.
+void showTakes(ui::Studio& studio, ui::MainWindow& window, std::function<void(const QString&)> done) {
+  ui::TakesPanel* panel = studio.takesPanel();
+  panel->show();
+  panel->raise();
+  const auto state = studio.session()->latestRobotState();
+  if (!state) return done(QObject::tr("no robot state"));
+  const core::JointVector q0 =
+      Eigen::Map<const core::JointVector>(state->joints_rad.data(), static_cast<Eigen::Index>(state->joints_rad.size()));
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  // Offsets of J1, J2, J3 and J5 from the robot's posture, in degrees, 2 s apart.
+  using Moves = std::vector<std::array<double, 4>>;
+  auto make = [&](const QString& name, const Moves& moves) {
+    panel->setName(name);
+    panel->clearKeyframes();
+    double t = 0.0;
+    for (const auto& m : moves) {
+      core::JointVector q = q0;
+      q[0] += m[0] * kDeg;
+      q[1] += m[1] * kDeg;
+      q[2] += m[2] * kDeg;
+      if (q.size() > 4) q[4] += m[3] * kDeg;
+      if (!panel->addKeyframeAt(t, q)) return false;
+      t += 2.0;
+    }
+    panel->setKeyframePath(core::KeyframePath::Joint);
+    return panel->makeTake() && !panel->saveMadeTake().isEmpty();
+  };
+  if (!make(QStringLiteral("push in"), Moves{{0, 0, 0, 0}, {0, 8, -14, 6}}))
+    return done(QObject::tr("take not made: %1").arg(panel->message()));
+  // A slow pan to the right with a dip, and back up a little.
+  if (!make(QStringLiteral("dolly right"), Moves{{0, 0, 0, 0}, {15, 18, -12, 4}, {30, 36, -26, 8}, {40, 26, -16, -4}}))
+    return done(QObject::tr("take not made: %1").arg(panel->message()));
+  QTimer::singleShot(300, &studio, [&studio, &window, panel, done] {
+    // The right column wider and the bottom row lower: the whole panel in sight on a laptop.
+    window.resizeDocks({panel}, {std::min(560, window.width() * 41 / 100)}, Qt::Horizontal);
+    window.resizeDocks({studio.teleopPanel()}, {212}, Qt::Vertical);
+    panel->timeline()->setScrubTime(panel->selectedTake()->duration() * 0.66);
+    studio.updateScene();
+    QTimer::singleShot(500, &studio, [done] { done(QString()); });
+  });
+}
+
 }  // namespace
 
 QStringList screenshotPageNames() {
   return {QStringLiteral("main"), QStringLiteral("pamc"), QStringLiteral("multi-pose"), QStringLiteral("teleop"),
-          QStringLiteral("deviation"), QStringLiteral("comparison")};
+          QStringLiteral("deviation"), QStringLiteral("comparison"), QStringLiteral("takes")};
 }
 
 void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWindow& window,
@@ -142,6 +192,11 @@ void prepareScreenshotPage(const QString& page, ui::Studio& studio, ui::MainWind
         }
         QTimer::singleShot(1000, &studio, [done] { done(QString()); });  // the state and bars settle
       }, done);
+    }, done);
+  }
+  if (page == QLatin1String("takes")) {
+    return whenDataArrives(studio, [&studio, &window, done] {
+      calibratePamc(studio, true, [&studio, &window, done] { showTakes(studio, window, done); }, done);
     }, done);
   }
   if (page == QLatin1String("deviation")) {
