@@ -313,17 +313,22 @@ TEST_F(TakesFixture, TheCameraPathIsMadeOrRefusedWithItsReasonAndNoGhostWithoutA
   EXPECT_EQ(takes->keyframePath(), core::KeyframePath::Camera);
   auto* save = child<QPushButton>(takes, "takeSave");
   ASSERT_NE(save, nullptr);
-  if (takes->makeTake()) {
-    // Where keyframedTake's camera path is built: a smooth take through the camera poses.
-    EXPECT_EQ(takes->madeTake()->interpolation, core::TakeInterpolation::Smooth);
-    EXPECT_TRUE(save->isEnabled());
-  } else {
-    // Refused like any other: the path named, the reason core gives, nothing to save or play.
-    EXPECT_TRUE(takes->message().startsWith(QStringLiteral("No take made (Camera path): "))) << takes->message().toStdString();
-    EXPECT_GT(takes->message().size(), 30);
-    EXPECT_FALSE(takes->madeTake().has_value());
-    EXPECT_FALSE(save->isEnabled());
-  }
+  // A smooth take through the camera poses: densely sampled postures, the keyframes among them.
+  ASSERT_TRUE(takes->makeTake()) << takes->message().toStdString();
+  EXPECT_EQ(takes->madeTake()->interpolation, core::TakeInterpolation::Smooth);
+  EXPECT_GT(takes->madeTake()->points.size(), 3u * takes->keyframes().size());
+  EXPECT_TRUE(save->isEnabled());
+  // A keyframe by the wrist singularity (J5 near 0): refused like any other, the path named,
+  // the reason core gives, nothing to save or play.
+  core::JointVector near_singular = takes->keyframes().back().joints_rad;
+  near_singular[4] = 2.0 * core::kRadPerDeg;
+  ASSERT_TRUE(takes->addKeyframeAt(takes->keyframes().back().t_s + 2.0, near_singular)) << takes->message().toStdString();
+  EXPECT_FALSE(takes->makeTake());
+  EXPECT_TRUE(takes->message().startsWith(QStringLiteral("No take made (Camera path): "))) << takes->message().toStdString();
+  EXPECT_TRUE(takes->message().contains(QStringLiteral("singular"))) << takes->message().toStdString();
+  EXPECT_FALSE(takes->madeTake().has_value());
+  EXPECT_FALSE(save->isEnabled());
+  takes->removeKeyframe(static_cast<int>(takes->keyframes().size()) - 1);
   // The joint path from the same keyframes is made.
   takes->setKeyframePath(core::KeyframePath::Joint);
   ASSERT_TRUE(takes->makeTake()) << takes->message().toStdString();
