@@ -5,6 +5,7 @@ add_library(pamc_devices
   src/Tracker.cpp
   src/DeviceFactory.cpp
   src/EventLog.cpp
+  src/RealtimeThread.cpp
   src/sim/GripperScript.cpp
   src/sim/SimulatedStudio.cpp
   src/sim/SimulatedDevices.cpp

@@ -1,11 +1,14 @@
 #include "pamc/devices/sim/SimulatedDevices.h"
 
+#include "pamc/devices/Clock.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <thread>
 
@@ -168,4 +171,40 @@ TEST(SimulatedDevices, RestartsAfterStop) {
     ASSERT_TRUE(waitFor([&] { return n >= 20; }, 5000ms)) << "round " << round;
     tracker->stop();
   }
+}
+
+// A command reaches the studio at the studio time of its arrival, not at the runner's last
+// millisecond step: the streamed target's segment begins between the studio times of just before
+// and just after the call. The reported states carry the studio time the runner maps wall time to.
+TEST(SimulatedDevices, ACommandIsAppliedAtTheStudioTimeOfItsArrival) {
+  auto runner = std::make_shared<SimulatedStudioRunner>(SimulatedStudioConfig{}, 1.0);
+  auto robot = runner->robot();
+  std::mutex mutex;
+  std::vector<double> commands;
+  runner->withStudio([&](SimulatedStudio& s) {
+    s.setMotionObserver([&](double t, const core::JointVector&, MotionKnot why) {
+      std::lock_guard lock(mutex);
+      if (why == MotionKnot::Command) commands.push_back(t);
+    });
+  });
+  robot->start([](const RobotState&) {});
+  ASSERT_TRUE(waitFor([&] { return robot->latestState().has_value(); }, 5000ms));
+  const SteadyClock steady;
+  std::vector<double> q = robot->latestState()->joints_rad;
+  for (int k = 0; k < 20; ++k) {
+    std::this_thread::sleep_for(std::chrono::microseconds(1300 + 170 * k));  // off the runner's 1 ms steps
+    q[0] += 0.002;
+    const double before = runner->studioTimeAt(steady.now());
+    ASSERT_TRUE(robot->streamJoints(q)) << robot->status().last_error;
+    const double after = runner->studioTimeAt(steady.now());
+    std::lock_guard lock(mutex);
+    ASSERT_EQ(commands.size(), static_cast<std::size_t>(k + 1));
+    EXPECT_GE(commands.back(), before) << "target " << k;
+    EXPECT_LE(commands.back(), after) << "target " << k;
+  }
+  const RobotState state = *robot->latestState();
+  EXPECT_LE(state.t_s, runner->studioTimeAt(steady.now()));
+  EXPECT_GT(state.t_s, runner->studioTimeAt(steady.now()) - 0.5) << "reported 100 times a second";
+  robot->stop();
+  runner->withStudio([](SimulatedStudio& s) { s.setMotionObserver(nullptr); });
 }

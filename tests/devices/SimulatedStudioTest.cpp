@@ -1,7 +1,10 @@
 #include "pamc/devices/sim/SimulatedStudio.h"
 
+#include "pamc/core/Errors.h"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include "pamc/core/Units.h"
@@ -212,6 +215,131 @@ TEST(SimulatedStudio, StreamedTargetsAreSpeedLimitedAndJumpsRefused) {
   EXPECT_NEAR(studio.trueJoints()[0] - q[0], arm.joints()[0].max_speed_rad_s * 0.02, 1e-9);
   studio.step(0.05);
   EXPECT_NEAR(studio.trueJoints()[0], near[0], 1e-12);
+}
+
+TEST(SimulatedStudio, AStreamedTargetIsInterpolatedOverTheNominalPeriod) {
+  SimulatedStudio studio(quietConfig());
+  ASSERT_DOUBLE_EQ(studio.config().robot.stream_interpolation_s, 0.02) << "the documented default";
+  const core::JointVector q0 = studio.trueJoints();
+  core::JointVector target = q0;
+  target[1] += 1.0 * kRadPerDeg;  // 1 deg in 20 ms: 50 deg/s, well within the top speed
+  target[4] -= 0.5 * kRadPerDeg;
+  ASSERT_TRUE(studio.streamJoints(std::vector<double>(target.data(), target.data() + 6)));
+  studio.step(0.005);
+  EXPECT_LT((studio.trueJoints() - (q0 + 0.25 * (target - q0))).cwiseAbs().maxCoeff(), 1e-12) << "linear, all joints together";
+  EXPECT_TRUE(studio.moving());
+  studio.step(0.010);
+  EXPECT_LT((studio.trueJoints() - (q0 + 0.75 * (target - q0))).cwiseAbs().maxCoeff(), 1e-12);
+  studio.step(0.006);
+  EXPECT_EQ(studio.trueJoints(), target) << "there one period after it arrived";
+  EXPECT_FALSE(studio.moving());
+}
+
+TEST(SimulatedStudio, WithoutInterpolationAStreamedTargetIsReachedAtTopSpeed) {
+  SimulatedStudioConfig config = quietConfig();
+  config.robot.stream_interpolation_s = 0.0;
+  SimulatedStudio studio(config);
+  const auto& arm = studio.robotModel();
+  const core::JointVector q0 = studio.trueJoints();
+  core::JointVector target = q0;
+  target[0] += 1.0 * kRadPerDeg;
+  ASSERT_TRUE(studio.streamJoints(std::vector<double>(target.data(), target.data() + 6)));
+  const double at_top_speed = 1.0 * kRadPerDeg / arm.joints()[0].max_speed_rad_s;  // 5.6 ms
+  studio.step(at_top_speed * 0.5);
+  EXPECT_NEAR(studio.trueJoints()[0] - q0[0], 0.5 * kRadPerDeg, 1e-12);
+  studio.step(at_top_speed * 0.5 + 1e-6);
+  EXPECT_EQ(studio.trueJoints(), target);
+
+  SimulatedStudioConfig bad = quietConfig();
+  bad.robot.stream_interpolation_s = -0.01;
+  EXPECT_THROW(SimulatedStudio{bad}, core::InputError);
+}
+
+// A joint ramp streamed at 50 Hz with the arrival times jittered: a target that comes early takes
+// over from where the arm is (no error for constant velocity); one that comes late finds the arm
+// waiting at the previous target, behind by the lateness times the speed, caught up within the
+// next period. The arm lags the stream by one period.
+TEST(SimulatedStudio, EarlyTargetsCostNothingLateOnesTheirLatenessTimesTheSpeed) {
+  SimulatedStudio studio(quietConfig());
+  const core::JointVector q0 = studio.trueJoints();
+  const double v = 20.0 * kRadPerDeg;  // joint 0, rad/s
+  const double T = 0.02;
+  const auto ramp = [&](double t) {
+    core::JointVector q = q0;
+    q[0] += v * std::max(t, 0.0);
+    return q;
+  };
+  // Arrival offsets from the nominal 20 ms grid (s): each of targets 2 to 5 comes 1 or 2 ms
+  // earlier than a period after the one before, target 6 a period after 5, target 7 2 ms late.
+  const std::vector<double> offsets = {0.0, 0.0, -0.001, -0.002, -0.004, -0.005, -0.005, -0.003, -0.003, -0.003};
+  const double waiting_from = 7 * T - 0.005;  // target 6's arrival plus a period: the arm waits for 7
+  double worst_early = 0.0, worst_late = 0.0;
+  for (std::size_t k = 0; k < offsets.size(); ++k) {
+    const double arrival = static_cast<double>(k) * T + offsets[k];
+    studio.step(arrival - studio.time());
+    const core::JointVector target = ramp(arrival);  // the host computes its target from its clock
+    ASSERT_TRUE(studio.streamJoints(std::vector<double>(target.data(), target.data() + 6)));
+    // Until the next arrival: the arm against the stream one period ago.
+    const double next = k + 1 < offsets.size() ? static_cast<double>(k + 1) * T + offsets[k + 1] : arrival + T;
+    while (studio.time() + 0.0005 < next) {
+      studio.step(0.0005);
+      if (studio.time() < 2 * T) continue;  // the start: from rest
+      const double error = std::abs(studio.trueJoints()[0] - ramp(studio.time() - T)[0]);
+      double& worst = studio.time() <= waiting_from + 1e-9 ? worst_early : worst_late;
+      worst = std::max(worst, error);
+    }
+  }
+  EXPECT_LT(worst_early, 1e-12) << "early arrivals on a ramp: exact, one period behind";
+  EXPECT_NEAR(worst_late, v * 0.002, v * 0.0005 + 1e-12) << "2 ms late: behind by 2 ms of motion at most";
+  studio.step(0.05);
+  EXPECT_NEAR(studio.trueJoints()[0], ramp(9 * T + offsets[9])[0], 1e-12) << "at the last target in the end";
+}
+
+TEST(SimulatedStudio, TheMotionObserverDescribesTheTrueTrajectoryExactly) {
+  SimulatedStudio studio(quietConfig());
+  std::vector<std::pair<double, core::JointVector>> knots;
+  std::vector<MotionKnot> whys;
+  studio.setMotionObserver([&](double t, const core::JointVector& q, MotionKnot why) {
+    knots.emplace_back(t, q);
+    whys.push_back(why);
+  });
+  std::vector<std::pair<double, core::JointVector>> samples;
+  const auto sample = [&](double dt) {
+    studio.step(dt);
+    samples.emplace_back(studio.time(), studio.trueJoints());
+  };
+  const core::JointVector q0 = studio.trueJoints();
+  std::vector<double> target(q0.data(), q0.data() + 6);
+  target[2] += 0.3;
+  ASSERT_TRUE(studio.moveJoints(target, 0.5));
+  for (int i = 0; i < 400; ++i) sample(0.0037);
+  for (int k = 1; k <= 30; ++k) {
+    target[0] += 0.01 * std::sin(0.3 * k);
+    target[3] -= 0.004;
+    ASSERT_TRUE(studio.streamJoints(target));
+    sample(0.0093 + 0.002 * std::cos(1.7 * k));
+    sample(0.0101);
+  }
+  studio.stopMotion();
+  sample(0.2);
+  ASSERT_GE(knots.size(), 33u) << "a command, its arrival, 30 streamed targets, the stop";
+  EXPECT_EQ(whys.front(), MotionKnot::Command);
+  EXPECT_NE(std::find(whys.begin(), whys.end(), MotionKnot::Arrival), whys.end());
+  EXPECT_EQ(whys.back(), MotionKnot::Stop);
+  for (std::size_t i = 1; i < knots.size(); ++i) ASSERT_GE(knots[i].first, knots[i - 1].first);
+  // Linear between knots, held after the last.
+  for (const auto& [t, q] : samples) {
+    const auto next = std::upper_bound(knots.begin(), knots.end(), t, [](double x, const auto& k) { return x < k.first; });
+    core::JointVector expected;
+    if (next == knots.end()) expected = knots.back().second;
+    else {
+      ASSERT_NE(next, knots.begin());
+      const auto& [ta, qa] = *(next - 1);
+      const auto& [tb, qb] = *next;
+      expected = qa + (qb - qa) * ((t - ta) / (tb - ta));
+    }
+    EXPECT_LT((q - expected).cwiseAbs().maxCoeff(), 1e-12) << "at t = " << t;
+  }
 }
 
 TEST(SimulatedStudio, RefusesBadCommandsLikeTheController) {

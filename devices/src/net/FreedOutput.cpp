@@ -3,9 +3,7 @@
 #include "PosixSocket.h"
 #include "pamc/core/Errors.h"
 #include "pamc/core/teleop/JointHistory.h"
-
-#include <pthread.h>
-#include <sched.h>
+#include "pamc/devices/RealtimeThread.h"
 
 #include <chrono>
 #include <condition_variable>
@@ -137,15 +135,8 @@ struct FreedOutput::Impl {
     return core::cameraInStudio(options.freed.X_WS, *X_WB, chain.forward(*q), X_FT);
   }
 
-  // SCHED_FIFO at a low real-time priority: above every ordinary thread, below the kernel's own.
-  static bool raiseToRealtime() {
-    sched_param param{};
-    param.sched_priority = std::max(1, sched_get_priority_min(SCHED_FIFO) + 9);
-    return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
-  }
-
   void run(SteadyTime t0) {
-    const bool realtime = options.realtime_thread && raiseToRealtime();
+    const bool realtime = options.realtime_thread && raiseThisThreadToRealtime();
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(1.0 / options.freed.rate_hz));
     std::string error;

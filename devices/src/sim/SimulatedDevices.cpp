@@ -84,7 +84,7 @@ class SimulatedRobot final : public Robot {
   template <typename F>
   bool command(F&& f) {
     std::string why;
-    const bool ok = runner_->withStudio([&](SimulatedStudio& s) { return f(s, &why); });
+    const bool ok = runner_->withStudioNow([&](SimulatedStudio& s) { return f(s, &why); });
     std::lock_guard lock(last_error_mutex_);
     last_error_ = ok ? std::string() : why;
     return ok;
@@ -164,19 +164,35 @@ void SimulatedStudioRunner::stopThreadIfIdle() {
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
 }
 
+double SimulatedStudioRunner::studioTimeAt(double steady_s) const {
+  std::lock_guard lock(studio_mutex_);
+  return clock_running_ ? studio_origin_s_ + (steady_s - steady_origin_s_) * time_scale_ : studio_.time();
+}
+
+void SimulatedStudioRunner::stepToNowLocked() {
+  if (!clock_running_) return;
+  const double target = studio_origin_s_ + (SteadyClock().now() - steady_origin_s_) * time_scale_;
+  if (target > studio_.time()) studio_.step(target - studio_.time());
+}
+
 void SimulatedStudioRunner::run() {
   const SteadyClock clock;
-  double last = clock.now();
-  double next_state = last;
+  {
+    std::lock_guard lock(studio_mutex_);
+    steady_origin_s_ = clock.now();
+    studio_origin_s_ = studio_.time();
+    clock_running_ = true;
+  }
+  double next_state = clock.now();
   while (running_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    const double now = clock.now();
     std::vector<TrackerFrame> frames;
     std::optional<RobotState> state;
-    double sim_time = 0.0;
+    double sim_time = 0.0, now = 0.0;
     {
       std::lock_guard lock(studio_mutex_);
-      studio_.step((now - last) * time_scale_);
+      stepToNowLocked();
+      now = clock.now();
       frames = studio_.takeFrames();
       if (now >= next_state) {
         state = studio_.robotState();
@@ -185,7 +201,6 @@ void SimulatedStudioRunner::run() {
       }
       sim_time = studio_.time();
     }
-    last = now;
     std::lock_guard lock(handler_mutex_);
     for (const TrackerFrame& f : frames) {
       if (!frame_handler_) break;
@@ -199,6 +214,9 @@ void SimulatedStudioRunner::run() {
       if (state_handler_) state_handler_(*state);
     }
   }
+  std::lock_guard lock(studio_mutex_);
+  stepToNowLocked();
+  clock_running_ = false;
 }
 
 DeviceStatus SimulatedStudioRunner::trackerStatus() const {

@@ -52,9 +52,10 @@ SimulatedStudio::SimulatedStudio(SimulatedStudioConfig config)
   if (!(tc.rate_hz > 0.0) || !std::isfinite(tc.rate_hz))
     throw core::InputError("simulated studio: tracker rate must be positive");
   for (double v : {tc.noise_mm, tc.noise_rad, tc.latency_s, tc.occlusions_per_s, tc.occlusion_mean_s,
-                   tc.glitches_per_s, config_.robot.encoder_noise_rad})
+                   tc.glitches_per_s, config_.robot.encoder_noise_rad, config_.robot.stream_interpolation_s})
     if (!(v >= 0.0) || !std::isfinite(v))
-      throw core::InputError("simulated studio: noise, latency and event rates must be finite and >= 0");
+      throw core::InputError(
+          "simulated studio: noise, latency, event rates and the stream interpolation time must be finite and >= 0");
 
   std::mt19937_64 truth_rng(config_.seed * 3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -154,27 +155,40 @@ std::vector<TrackerFrame> SimulatedStudio::takeFrames() {
 }
 
 void SimulatedStudio::advanceRobotTo(double t) {
-  const double dt = t - robot_t_;
-  if (dt <= 0.0) return;
-  if (mode_ == Mode::Planned) {
-    const double s = move_duration_s_ > 0.0 ? std::min(1.0, (t - move_start_t_) / move_duration_s_) : 1.0;
-    q_ = move_from_ + (move_to_ - move_from_) * s;
-    if (s >= 1.0) mode_ = Mode::Idle;
-  } else if (mode_ == Mode::Streaming) {
-    bool arrived = true;
-    for (int i = 0; i < chain_.dof(); ++i) {
-      const double max_step = chain_.joints()[static_cast<std::size_t>(i)].max_speed_rad_s * dt;
-      const double delta = stream_target_[i] - q_[i];
-      if (std::abs(delta) > max_step) {
-        q_[i] += std::copysign(max_step, delta);
-        arrived = false;
-      } else {
-        q_[i] = stream_target_[i];
-      }
+  if (t <= robot_t_) return;
+  if (mode_ != Mode::Idle) {
+    const double end = move_start_t_ + move_duration_s_;
+    if (t >= end) {
+      q_ = move_to_;
+      mode_ = Mode::Idle;
+      knot(end, MotionKnot::Arrival);
+    } else {
+      q_ = move_from_ + (move_to_ - move_from_) * ((t - move_start_t_) / move_duration_s_);
     }
-    if (arrived) mode_ = Mode::Idle;
   }
   robot_t_ = t;
+}
+
+void SimulatedStudio::beginSegment(const core::JointVector& target, double duration_s, Mode mode) {
+  knot(t_, MotionKnot::Command);
+  move_from_ = q_;
+  move_to_ = target;
+  move_start_t_ = t_;
+  move_duration_s_ = duration_s;
+  if (duration_s > 0.0) {
+    mode_ = mode;
+  } else {
+    q_ = target;
+    mode_ = Mode::Idle;
+  }
+}
+
+double SimulatedStudio::topSpeedDuration(const core::JointVector& target, double speed_fraction) const {
+  double duration = 0.0;
+  for (int i = 0; i < chain_.dof(); ++i)
+    duration = std::max(duration, std::abs(target[i] - q_[i]) /
+                                      (chain_.joints()[static_cast<std::size_t>(i)].max_speed_rad_s * speed_fraction));
+  return duration;
 }
 
 std::optional<std::string> SimulatedStudio::checkTarget(const std::vector<double>& joints_rad) const {
@@ -206,14 +220,7 @@ bool SimulatedStudio::moveJoints(const std::vector<double>& joints_rad, double s
     error_code_ = 0x1002;
     return refuse(why, "target over limit (0x1002): " + *violation);
   }
-  move_from_ = q_;
-  move_to_ = target;
-  move_start_t_ = t_;
-  move_duration_s_ = 0.0;
-  for (int i = 0; i < chain_.dof(); ++i)
-    move_duration_s_ = std::max(move_duration_s_, std::abs(target[i] - q_[i]) /
-                                                      (chain_.joints()[static_cast<std::size_t>(i)].max_speed_rad_s * speed_fraction));
-  mode_ = move_duration_s_ > 0.0 ? Mode::Planned : Mode::Idle;
+  beginSegment(target, topSpeedDuration(target, speed_fraction), Mode::Planned);
   return true;
 }
 
@@ -231,17 +238,25 @@ bool SimulatedStudio::streamJoints(const std::vector<double>& joints_rad, std::s
     return refuse(why, "streamed target jumps " + std::to_string(jump / kRadPerDeg) +
                            " deg from the previous one (must be under 10 deg per frame)");
   stream_target_ = target;
-  mode_ = Mode::Streaming;
+  // From where the arm is, over the nominal period, slower where a joint would exceed its top
+  // speed. A target the arm is at already starts nothing.
+  const double duration = target == q_ ? 0.0 : std::max(config_.robot.stream_interpolation_s, topSpeedDuration(target, 1.0));
+  beginSegment(target, duration, Mode::Streaming);
   return true;
 }
 
-void SimulatedStudio::stopMotion() { mode_ = Mode::Idle; }
+void SimulatedStudio::stopMotion() {
+  knot(t_, MotionKnot::Stop);
+  mode_ = Mode::Idle;
+}
 
 void SimulatedStudio::placeRobot(const core::JointVector& q) {
   if (q.size() != chain_.dof() || !q.allFinite())
     throw std::invalid_argument("simulated studio: placeRobot needs " + std::to_string(chain_.dof()) + " finite joints");
+  knot(t_, MotionKnot::Stop);
   mode_ = Mode::Idle;
   q_ = q;
+  knot(t_, MotionKnot::Placed);
 }
 
 RobotState SimulatedStudio::robotState() {

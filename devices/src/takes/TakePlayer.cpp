@@ -3,6 +3,7 @@
 #include "pamc/core/Errors.h"
 #include "pamc/core/Units.h"
 #include "pamc/core/teleop/ControllerPose.h"
+#include "pamc/devices/RealtimeThread.h"
 
 #include <algorithm>
 #include <chrono>
@@ -101,7 +102,14 @@ void TakePlayer::start() {
     running_ = true;
   }
   robot_->start([](const RobotState&) {});
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    const bool realtime = raiseThisThreadToRealtime();  // a steady stream (movej_canfd wants 20 ms)
+    {
+      std::lock_guard lock(mutex_);
+      status_.realtime_thread = realtime;
+    }
+    run();
+  });
 }
 
 void TakePlayer::stop() {

@@ -3,6 +3,7 @@
 #include "pamc/core/Units.h"
 #include "pamc/core/kinematics/SerialChain.h"
 #include "pamc/core/teleop/ControllerPose.h"
+#include "pamc/devices/RealtimeThread.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -81,7 +82,14 @@ void TeleopLoop::start() {
     }
     wake_.notify_one();
   });
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    const bool realtime = raiseThisThreadToRealtime();  // a steady stream (movej_canfd wants 20 ms)
+    {
+      std::lock_guard lock(mutex_);
+      status_.realtime_thread = realtime;
+    }
+    run();
+  });
 }
 
 void TeleopLoop::stop() {

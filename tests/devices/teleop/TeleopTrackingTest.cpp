@@ -51,6 +51,9 @@ Tracking track(const Conditioning& c) {
   devices::SimulatedStudioConfig scene;
   scene.tracker.occlusions_per_s = 0.0;
   scene.tracker.glitches_per_s = 0.0;
+  // This rig streams every governor cycle (the tracker's 300 Hz) straight to the studio, not at
+  // the loop's 50 Hz: its simulated controller interpolates each target over that period.
+  scene.robot.stream_interpolation_s = kDt;
   if (!c.noise) {
     scene.tracker.noise_mm = 0.0;
     scene.tracker.noise_rad = 0.0;

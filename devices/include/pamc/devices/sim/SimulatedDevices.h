@@ -13,6 +13,11 @@
 // (times time_scale), hands each tracker frame to the tracker's handler and a robot state to the
 // robot's handler at robot_state_rate_hz. Handlers run on that thread, must be quick, and must
 // not call start() or stop() of these devices. withStudio() gives locked access to the scene.
+//
+// Time: while the thread runs, studio time is the SteadyClock's times time_scale from an origin
+// set when the thread starts (studioTimeAt() gives the mapping; the studio is paused while the
+// thread is not running). A robot command is applied at the studio time of its arrival: the
+// studio is first stepped to now, so a command is not quantised to the runner's last step.
 
 #include "pamc/devices/Robot.h"
 #include "pamc/devices/Tracker.h"
@@ -44,6 +49,10 @@ class SimulatedStudioRunner : public std::enable_shared_from_this<SimulatedStudi
     return f(studio_);
   }
 
+  // The studio time at SteadyClock time steady_s while the thread runs (the mapping the runner
+  // steps by); while it does not, the studio's paused time.
+  double studioTimeAt(double steady_s) const;
+
  private:
   friend class SimulatedTracker;
   friend class SimulatedRobot;
@@ -54,6 +63,15 @@ class SimulatedStudioRunner : public std::enable_shared_from_this<SimulatedStudi
   void ensureThread();
   void stopThreadIfIdle();
   void run();
+  // Caller holds studio_mutex_: steps the studio to the studio time of now (while running).
+  void stepToNowLocked();
+  // f(studio) at the studio time of now, under the lock: how robot commands reach the studio.
+  template <typename F>
+  auto withStudioNow(F&& f) {
+    std::lock_guard lock(studio_mutex_);
+    stepToNowLocked();
+    return f(studio_);
+  }
   DeviceStatus trackerStatus() const;
   DeviceStatus robotStatus() const;
 
@@ -61,6 +79,10 @@ class SimulatedStudioRunner : public std::enable_shared_from_this<SimulatedStudi
   SimulatedStudio studio_;
   const double time_scale_;
   const double robot_period_s_;
+  // Under studio_mutex_: the clock mapping while the thread runs (studio time = studio_origin_s_
+  // + (steady - steady_origin_s_) * time_scale_).
+  bool clock_running_ = false;
+  double steady_origin_s_ = 0.0, studio_origin_s_ = 0.0;
 
   std::mutex lifecycle_mutex_;            // start/stop of the thread
   std::thread thread_;

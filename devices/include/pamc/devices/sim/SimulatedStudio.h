@@ -8,8 +8,23 @@
 // the flange (multi-pose calibration) and the handheld gripper C moved by a GripperScript or set
 // from outside. The tracker samples every body at its rate with per-body noise in the body frame,
 // latency, occlusions and rare glitches; the robot (a core::SerialChain) follows planned moves
-// and streamed targets within its joint speed limits (constant joint velocity, all joints of a
-// planned move arriving together; accelerations are not modelled) and reports with encoder noise.
+// and streamed targets within its joint speed limits and reports with encoder noise.
+//
+// The robot's motion is piecewise linear in joint space (constant joint velocity per segment, all
+// joints of a segment arriving together; accelerations are not modelled):
+//   - a planned move (moveJoints, the controller's movej) goes from where the arm is to the target
+//     at the speed fraction of the slowest joint's top speed;
+//   - a streamed target (streamJoints, movej_canfd) is interpolated like a servo controller does
+//     for a host that sends at a steady period: from where the arm is when the target arrives to
+//     the target, over SimulatedRobotConfig::stream_interpolation_s (the nominal stream period,
+//     20 ms), longer where a joint would exceed its top speed. The motion is continuous and lags
+//     the stream by about one period; a target that comes early takes over from where the arm is
+//     on its way (no error for smooth motion), one that comes late finds the arm waiting at the
+//     previous target (the arm falls behind by the lateness times its speed, and catches up over
+//     the next period) - as on the real controller, whose stream must be steady. With
+//     stream_interpolation_s = 0 a target is reached at top speed: a stair-step at the stream rate.
+// setMotionObserver() hands out the knots of this piecewise-linear motion: the true trajectory
+// exactly, for benchmarks and tests.
 //
 // Deterministic and single-threaded: nothing happens until step(dt) advances simulated time, and
 // every random draw comes from generators seeded by SimulatedStudioConfig::seed. SimulatedStudioRunner
@@ -25,6 +40,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <optional>
 #include <random>
@@ -55,6 +71,19 @@ struct SimulatedRobotConfig {
   std::string model = "rm65b";                 // core::robotModelByName
   double encoder_noise_rad = 0.002 * core::kRadPerDeg;  // per joint, one sigma
   std::vector<double> initial_joints_rad;      // empty: a comfortable posture
+  // A streamed target is reached this long after it arrives (linear from where the arm is), or
+  // later where a joint would exceed its top speed. Default: the steady 20 ms period of
+  // movej_canfd streaming (50 Hz, what the teleop loop and the take player send). 0: at once, at
+  // the joints' top speed (no servo interpolation).
+  double stream_interpolation_s = 0.02;
+};
+
+// Why the motion observer was called: the arm's motion changes at these instants only.
+enum class MotionKnot {
+  Command,   // a planned move or a streamed target takes effect (from where the arm is)
+  Arrival,   // a planned move or a streamed segment reached its target; the arm holds there
+  Stop,      // stopMotion(): the arm holds where it is
+  Placed,    // placeRobot(): the arm is put elsewhere at once (the joints jump)
 };
 
 struct SimulatedStudioConfig {
@@ -117,6 +146,14 @@ class SimulatedStudio {
   // Throws std::invalid_argument when q does not fit the model or is not finite.
   void placeRobot(const core::JointVector& q);
   bool moving() const { return mode_ != Mode::Idle; }
+  // Called with the true joints at every instant the robot's motion changes (see MotionKnot), in
+  // time order; between two calls the joints move linearly in time, so the calls describe the
+  // true trajectory exactly (Placed: the arm jumps; the call gives the new joints, the call just
+  // before the old). Called from step() and the robot commands, on their thread; must be quick
+  // and must not call back into the studio. Empty: none.
+  void setMotionObserver(std::function<void(double t_s, const core::JointVector& q, MotionKnot why)> observer) {
+    motion_observer_ = std::move(observer);
+  }
 
   void setGripperMotion(GripperMotion motion);
   // From now on the gripper stays where it is put (a UI drag or a test); setGripperMotion resumes.
@@ -130,6 +167,13 @@ class SimulatedStudio {
  private:
   enum class Mode { Idle, Planned, Streaming };
   void advanceRobotTo(double t);
+  // A segment from where the arm is to target over duration_s (at once when 0).
+  void beginSegment(const core::JointVector& target, double duration_s, Mode mode);
+  // The time the slowest joint needs to reach target at speed_fraction of its top speed.
+  double topSpeedDuration(const core::JointVector& target, double speed_fraction) const;
+  void knot(double t, MotionKnot why) {
+    if (motion_observer_) motion_observer_(t, q_, why);
+  }
   void acquireFrame(double t);
   std::optional<std::string> checkTarget(const std::vector<double>& joints_rad) const;
 
@@ -149,9 +193,11 @@ class SimulatedStudio {
   double robot_t_ = 0.0;
   Mode mode_ = Mode::Idle;
   core::JointVector move_from_, move_to_;
+  // The current segment (a planned move or a streamed target's interpolation): from, to, when.
   double move_start_t_ = 0.0, move_duration_s_ = 0.0;
   core::JointVector stream_target_;
   int error_code_ = 0;
+  std::function<void(double, const core::JointVector&, MotionKnot)> motion_observer_;
 };
 
 }  // namespace pamc::devices

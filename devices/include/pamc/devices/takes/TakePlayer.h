@@ -24,7 +24,9 @@
 // at that speed breaks a cap (core::takeLimitBreak), saying the fastest factor that fits.
 // The dead-man: while playing, heartbeat() at 20 Hz or more; a lapse halts the play.
 //
-// Threading: every public method may be called from any thread. emergencyStop() latches at once
+// Threading: every public method may be called from any thread. The player's thread asks for
+// real-time scheduling (SCHED_FIFO, low priority) for a steady stream; status() says whether it
+// was granted. emergencyStop() latches at once
 // (no target is streamed after it begins) and sends the immediate stop from the caller's thread.
 // Events of kind take (and halt, estop) go to the event log as they happen.
 
@@ -67,6 +69,7 @@ struct TakePlayStatus {
   std::string halt_reason;       // set when halted
   std::string notice;            // the governor's, when a target was held or limited
   std::uint64_t streamed = 0;    // targets sent to the robot
+  bool realtime_thread = false;  // the player's thread got real-time scheduling (raiseThisThreadToRealtime)
 };
 
 // One target sent to the robot, for tests and benchmarks (called on the player's thread; must be

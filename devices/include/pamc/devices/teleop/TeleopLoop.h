@@ -15,6 +15,8 @@
 // and applied by the loop thread at its next cycle, except emergencyStop(), which latches at
 // once (no target is streamed after it) and sends the robot's immediate stop from the caller's
 // thread, and heartbeat(), an atomic store. The tracker handler only queues a copy of the frame.
+// The loop's thread asks for real-time scheduling (SCHED_FIFO, low priority) for a steady stream;
+// TeleopStatus::realtime_thread says whether it was granted.
 //
 // Newest frame wins: each cycle takes every frame queued since the last one, keeps the newest
 // sighting of each body (bodies may arrive in separate messages with their own timestamps, and
@@ -77,6 +79,7 @@ struct TeleopStatus {
   // Why teleoperation cannot engage now (a body missing or stale, the controller's pose against
   // the model's), empty when it can.
   std::string engage_blocker;
+  bool realtime_thread = false;  // the loop's thread got real-time scheduling (raiseThisThreadToRealtime)
 };
 
 // One tracker frame's way through the loop (ms): arrival to the loop thread taking it, and from
