@@ -1,6 +1,7 @@
 #include "pamc/devices/sim/SimulatedDevices.h"
 
 #include "pamc/devices/Clock.h"
+#include "pamc/devices/RealtimeThread.h"
 
 #include <chrono>
 
@@ -176,6 +177,9 @@ void SimulatedStudioRunner::stepToNowLocked() {
 }
 
 void SimulatedStudioRunner::run() {
+  // The simulated controller keeps its time like a real one, which the host's load does not
+  // delay: while a step holds the studio, a stream call waits for it.
+  raiseThisThreadToRealtime();
   const SteadyClock clock;
   {
     std::lock_guard lock(studio_mutex_);

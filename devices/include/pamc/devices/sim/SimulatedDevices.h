@@ -13,6 +13,8 @@
 // (times time_scale), hands each tracker frame to the tracker's handler and a robot state to the
 // robot's handler at robot_state_rate_hz. Handlers run on that thread, must be quick, and must
 // not call start() or stop() of these devices. withStudio() gives locked access to the scene.
+// The thread asks for real-time scheduling (raiseThisThreadToRealtime), as a robot controller's
+// own loop is not delayed by the host's other work: the steps hold the lock a robot command needs.
 //
 // Time: while the thread runs, studio time is the SteadyClock's times time_scale from an origin
 // set when the thread starts (studioTimeAt() gives the mapping; the studio is paused while the
