@@ -28,6 +28,9 @@
 //                 duration_spread_ms: each play's first to last target, max - min;
 //   target_off_take_worst_*: streamed targets against the take at their take time (nonzero only
 //                 where the governor limited a step);
+//   true_clean_*: the true spread over the take times at which no play had a target reach the
+//                 studio over 0.25 ms late within two periods (true_clean_fraction of the
+//                 grid): the spread of a steady stream, for attribution, not instead of true_*;
 //   true_worst_predicted_mm: the worst the late arrivals alone explain (lateness times the
 //                 camera's speed in the take there; camera_speed_max_mm_s: the take's fastest);
 //   probe_late_p99_ms, _max_ms: how late a real-time thread that only sleeps to 1 ms deadlines
@@ -302,13 +305,38 @@ void BM_TakeRepeatability(benchmark::State& state) {
     finish();
     const double load_end = bench::loadAverage();
 
-    // True spread on a 1 ms grid.
-    Spread truth;
+    // Targets that reached the studio over 0.25 ms late against the one before (studio time).
+    std::vector<double> late_arrivals;
+    {
+      double before = -1.0;
+      for (const Knot& k : knots) {
+        if (k.why != MotionKnot::Command) continue;
+        if (!inPlay(k.t_s)) {
+          before = -1.0;
+          continue;
+        }
+        if (before >= 0.0 && k.t_s - before - period_s > 0.00025) late_arrivals.push_back(k.t_s);
+        before = k.t_s;
+      }
+    }
+    // True spread on a 1 ms grid; and "clean": only the take times at which no play had a late
+    // arrival within two periods (the arm waits before the late target comes and catches up over
+    // the period after it): what is left when the stream is steady.
+    Spread truth, clean;
+    int grid = 0;
     std::vector<core::Pose> poses(s0.size());
     for (double tau = 0.0; tau <= D + 1e-9; tau += 0.001) {
       for (std::size_t l = 0; l < s0.size(); ++l) poses[l] = chain.forward(trueJointsAt(knots, s0[l] + tau)) * X_FT;
       const MeanPose mean = meanOf(poses);
-      for (const core::Pose& X : poses) truth.add(X, mean);
+      const bool steady = std::none_of(s0.begin(), s0.end(), [&](double s) {
+        return std::any_of(late_arrivals.begin(), late_arrivals.end(),
+                           [&](double a) { return a <= s + tau + 2 * period_s && a >= s + tau - 2 * period_s; });
+      });
+      ++grid;
+      for (const core::Pose& X : poses) {
+        truth.add(X, mean);
+        if (steady) clean.add(X, mean);
+      }
     }
     // Reported states during the plays against the plays' mean true pose at their take time; at
     // rest against the true pose at rest.
@@ -412,6 +440,10 @@ void BM_TakeRepeatability(benchmark::State& state) {
     state.counters["excess_mean_mm"] = seen.mean_mm() - at_rest.mean_mm();
     state.counters["excess_se_mm"] =
         seen.n > 1 && at_rest.n > 1 ? std::sqrt(seen.variance_mm() / seen.n + at_rest.variance_mm() / at_rest.n) : 0.0;
+    state.counters["true_clean_mean_mm"] = clean.mean_mm();
+    state.counters["true_clean_worst_mm"] = clean.worst_mm;
+    state.counters["true_clean_worst_deg"] = clean.worst_deg;
+    state.counters["true_clean_fraction"] = grid > 0 ? static_cast<double>(clean.n) / (grid * static_cast<double>(s0.size())) : 0.0;
     state.counters["true_worst_predicted_mm"] = predicted_worst_mm;
     state.counters["camera_speed_max_mm_s"] = speed_max;
     state.counters["state_gaps"] = static_cast<double>(gaps);
