@@ -37,8 +37,12 @@
 //                 wakes meanwhile (the machine's own scheduling); late_cycles: the player's
 //                 cycles over 0.5 ms late, late_cycles_shared_with_probe: those where the probe was
 //                 late too (over 0.25 ms, within the 25 ms before): lateness of the machine's;
+//   state_gaps: reported states the bench's 2 ms poll missed (they are left out, not guessed);
 //   realtime_thread: the player's thread got SCHED_FIFO; load_start/load_end: the 1-minute load
 //                 average (the machine is shared: late cycles of the player's thread show).
+//
+// Run: build/bin/pamc_bench_takes --benchmark_filter=interp_ms:20 (about a minute: the plays,
+// then as long at rest for the floor).
 #include "pamc/core/Units.h"
 #include "pamc/devices/RealtimeThread.h"
 #include "pamc/devices/sim/SimulatedDevices.h"
@@ -225,8 +229,7 @@ void BM_TakeRepeatability(benchmark::State& state) {
     // machine's (a loaded or descheduled virtual CPU), not the player's.
     std::vector<std::pair<double, double>> probe;
     std::thread prober([&] {
-      const bool rt = raiseThisThreadToRealtime();
-      (void)rt;
+      raiseThisThreadToRealtime();  // as the player's: granted or not alike
       auto next = std::chrono::steady_clock::now();
       while (polling) {
         next += std::chrono::milliseconds(1);
