@@ -4,6 +4,7 @@
 #include "pamc/core/Units.h"
 #include "pamc/core/safety/CollisionModel.h"
 #include "pamc/core/teleop/ControllerPose.h"
+#include "pamc/devices/RealtimeThread.h"
 
 #include <algorithm>
 #include <chrono>
@@ -184,7 +185,14 @@ void TakePlayer::start() {
     running_ = true;
   }
   robot_->start([](const RobotState&) {});
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    const bool realtime = raiseThisThreadToRealtime();  // a steady stream (movej_canfd wants 20 ms)
+    {
+      std::lock_guard lock(mutex_);
+      status_.realtime_thread = realtime;
+    }
+    run();
+  });
 }
 
 void TakePlayer::stop() {
