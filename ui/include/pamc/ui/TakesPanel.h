@@ -1,5 +1,5 @@
 #pragma once
-// The Takes panel (issue 15): camera moves kept as takes (pamc-take/1) and played back on the
+// The Takes panel: camera moves kept as takes (pamc-take/1) and played back on the
 // robot through the safety governor.
 //
 //  - The list: the take files in the takes folder, <calibration history folder>/takes (a
