@@ -12,6 +12,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "JointSamples.h"
+
 #include <initializer_list>
 #include <vector>
 
@@ -19,18 +21,13 @@ using namespace pamc::core;
 
 namespace {
 
-JointVector deg(std::initializer_list<double> values) {
-  JointVector q(static_cast<Eigen::Index>(values.size()));
-  int i = 0;
-  for (double v : values) q[i++] = v * kRadPerDeg;
-  return q;
-}
+using pamc::testing::degrees;
 
 std::vector<TakePoint> sweep() {
-  return {{0.0, deg({-30, -20, 100, 0, 70, 0})},  {5.0, deg({-20, -10, 95, 10, 75, 10})},
-          {10.0, deg({-10, -25, 105, 5, 65, 20})}, {15.0, deg({0, -15, 90, -5, 80, 10})},
-          {20.0, deg({10, -30, 110, 0, 60, 0})},   {25.0, deg({20, -20, 100, 10, 70, -10})},
-          {30.0, deg({30, -15, 95, 0, 75, 0})}};
+  return {{0.0, degrees({-30, -20, 100, 0, 70, 0})},  {5.0, degrees({-20, -10, 95, 10, 75, 10})},
+          {10.0, degrees({-10, -25, 105, 5, 65, 20})}, {15.0, degrees({0, -15, 90, -5, 80, 10})},
+          {20.0, degrees({10, -30, 110, 0, 60, 0})},   {25.0, degrees({20, -20, 100, 10, 70, -10})},
+          {30.0, degrees({30, -15, 95, 0, 75, 0})}};
 }
 
 void run(benchmark::State& state, KeyframePath path) {

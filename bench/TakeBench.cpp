@@ -53,6 +53,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "JointSamples.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -60,6 +62,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -68,12 +71,7 @@ using namespace pamc::devices;
 
 namespace {
 
-core::JointVector deg(std::initializer_list<double> values) {
-  core::JointVector q(static_cast<Eigen::Index>(values.size()));
-  int i = 0;
-  for (double v : values) q[i++] = v * core::kRadPerDeg;
-  return q;
-}
+using pamc::testing::degrees;
 
 struct Knot {
   double t_s = 0.0;
@@ -162,10 +160,10 @@ void BM_TakeRepeatability(benchmark::State& state) {
     core::StudioConfig config;
     config.X_FT = X_FT;
     const core::SerialChain chain = *core::robotModelByName(config.robot_model);
-    core::Take take = core::smoothTake({{0.0, deg({5, -20, 100, 0, 70, 0})},
-                                        {0.7, deg({20, -10, 92, 8, 78, 12})},
-                                        {1.4, deg({30, -28, 108, -5, 62, 20})},
-                                        {2.0, deg({25, -22, 102, 0, 68, 15})}},
+    core::Take take = core::smoothTake({{0.0, degrees({5, -20, 100, 0, 70, 0})},
+                                        {0.7, degrees({20, -10, 92, 8, 78, 12})},
+                                        {1.4, degrees({30, -28, 108, -5, 62, 20})},
+                                        {2.0, degrees({25, -22, 102, 0, 68, 15})}},
                                        chain, core::takeCaps(chain, config.safety), config.X_FT);
     take.name = "repeatability";
     const double D = take.duration();
@@ -424,28 +422,23 @@ void BM_TakeRepeatability(benchmark::State& state) {
 
     state.counters["plays"] = plays_wanted;
     state.counters["take_s"] = D;
-    state.counters["true_mean_mm"] = truth.mean_mm();
-    state.counters["true_worst_mm"] = truth.worst_mm;
-    state.counters["true_mean_deg"] = truth.mean_deg();
-    state.counters["true_worst_deg"] = truth.worst_deg;
-    state.counters["reported_states"] = seen.n;
-    state.counters["reported_mean_mm"] = seen.mean_mm();
-    state.counters["reported_rms_mm"] = seen.rms_mm();
-    state.counters["reported_worst_mm"] = seen.worst_mm;
-    state.counters["reported_mean_deg"] = seen.mean_deg();
-    state.counters["reported_worst_deg"] = seen.worst_deg;
-    state.counters["floor_states"] = at_rest.n;
-    state.counters["floor_mean_mm"] = at_rest.mean_mm();
-    state.counters["floor_rms_mm"] = at_rest.rms_mm();
-    state.counters["floor_worst_mm"] = at_rest.worst_mm;
-    state.counters["floor_mean_deg"] = at_rest.mean_deg();
-    state.counters["floor_worst_deg"] = at_rest.worst_deg;
+    // <prefix>_mean_mm, _worst_mm, _mean_deg, _worst_deg (and the count and rms where asked).
+    const auto spreadCounters = [&](const std::string& prefix, const Spread& spread, bool counted) {
+      state.counters[prefix + "_mean_mm"] = spread.mean_mm();
+      state.counters[prefix + "_worst_mm"] = spread.worst_mm;
+      state.counters[prefix + "_mean_deg"] = spread.mean_deg();
+      state.counters[prefix + "_worst_deg"] = spread.worst_deg;
+      if (!counted) return;
+      state.counters[prefix + "_states"] = spread.n;
+      state.counters[prefix + "_rms_mm"] = spread.rms_mm();
+    };
+    spreadCounters("true", truth, false);
+    spreadCounters("reported", seen, true);
+    spreadCounters("floor", at_rest, true);
     state.counters["excess_mean_mm"] = seen.mean_mm() - at_rest.mean_mm();
     state.counters["excess_se_mm"] =
         seen.n > 1 && at_rest.n > 1 ? std::sqrt(seen.variance_mm() / seen.n + at_rest.variance_mm() / at_rest.n) : 0.0;
-    state.counters["true_clean_mean_mm"] = clean.mean_mm();
-    state.counters["true_clean_worst_mm"] = clean.worst_mm;
-    state.counters["true_clean_worst_deg"] = clean.worst_deg;
+    spreadCounters("true_clean", clean, false);
     state.counters["true_clean_fraction"] = grid > 0 ? static_cast<double>(clean.n) / (grid * static_cast<double>(s0.size())) : 0.0;
     state.counters["true_worst_predicted_mm"] = predicted_worst_mm;
     state.counters["camera_speed_max_mm_s"] = speed_max;

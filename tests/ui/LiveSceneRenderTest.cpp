@@ -19,18 +19,18 @@
 
 #include <algorithm>
 
+#include "UiTestSupport.h"
+
 namespace pamc::ui {
 namespace {
+
+using test_support::simulatedStartup;
 
 TEST(LiveSceneRender, RendersTheSimulatedStudioContinuouslyWithoutStallingTheEventLoop) {
   QTemporaryDir history;
   ASSERT_TRUE(history.isValid());
   MainWindow window;
-  StudioStartup startup;
-  startup.simulated = true;
-  startup.useSettings = false;
-  startup.historyFolder = history.path();
-  auto* studio = new Studio(&window, startup);
+  auto* studio = new Studio(&window, simulatedStartup(history.path()));
   studio->start();
   window.show();
   ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));

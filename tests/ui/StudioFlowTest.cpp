@@ -54,11 +54,7 @@ struct StudioFixture : ::testing::Test {
 
   void SetUp() override {
     ASSERT_TRUE(history.isValid());
-    StudioStartup startup;
-    startup.simulated = true;
-    startup.useSettings = false;
-    startup.historyFolder = history.path();
-    studio = new Studio(&window, startup);
+    studio = new Studio(&window, simulatedStartup(history.path()));
     studio->start();
     window.show();
     ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));

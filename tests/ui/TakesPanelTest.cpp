@@ -97,11 +97,7 @@ struct TakesFixture : ::testing::Test {
 
   void SetUp() override {
     ASSERT_TRUE(history.isValid());
-    StudioStartup startup;
-    startup.simulated = true;
-    startup.useSettings = false;
-    startup.historyFolder = history.path();
-    studio = new Studio(&window, startup);
+    studio = new Studio(&window, simulatedStartup(history.path()));
     studio->start();
     takes = studio->takesPanel();
     ASSERT_NE(takes, nullptr);

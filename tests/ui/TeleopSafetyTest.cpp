@@ -89,11 +89,7 @@ struct TeleopSafety : ::testing::Test {
 
   void SetUp() override {
     ASSERT_TRUE(history.isValid());
-    StudioStartup startup;
-    startup.simulated = true;
-    startup.useSettings = false;
-    startup.historyFolder = history.path();
-    studio = new Studio(&window, startup);
+    studio = new Studio(&window, simulatedStartup(history.path()));
     studio->start();
     // The studio's own robot replaced by the same simulated arm, its stream calls timed.
     robot = std::make_shared<StreamRecordingRobot>(studio->session()->simulatedStudio()->robot());

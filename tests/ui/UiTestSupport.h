@@ -5,6 +5,7 @@
 // translation pose for scene tests.
 
 #include "pamc/core/Geometry.h"
+#include "pamc/ui/Studio.h"
 
 #include <QElapsedTimer>
 #include <QObject>
@@ -20,6 +21,16 @@
 #include <string>
 
 namespace pamc::ui::test_support {
+
+// The studio on the simulated studio (sim:// tracker and robot), its calibrations in
+// `historyFolder`, the user's settings neither read nor written.
+inline StudioStartup simulatedStartup(const QString& historyFolder) {
+  StudioStartup startup;
+  startup.simulated = true;
+  startup.useSettings = false;
+  startup.historyFolder = historyFolder;
+  return startup;
+}
 
 // Runs the event loop until the condition holds (true) or the time is up (false).
 inline bool waitFor(const std::function<bool()>& condition, int timeoutMs = 10000) {

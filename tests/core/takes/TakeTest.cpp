@@ -10,6 +10,8 @@
 #include "pamc/core/teleop/SafetyGovernor.h"
 
 #include <gtest/gtest.h>
+
+#include "JointSamples.h"
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -23,24 +25,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-JointVector deg(std::initializer_list<double> values) {
-  JointVector q(static_cast<Eigen::Index>(values.size()));
-  int i = 0;
-  for (double v : values) q[i++] = v * kRadPerDeg;
-  return q;
-}
+using pamc::testing::degrees;
 
 std::vector<TakePoint> keyframes() {
-  return {{0.0, deg({0, -20, 100, 0, 70, 0})},
-          {1.0, deg({25, -10, 90, 10, 80, 15})},
-          {2.5, deg({40, -30, 110, -10, 60, 30})},
-          {3.0, deg({30, -25, 105, 0, 65, 20})}};
+  return {{0.0, degrees({0, -20, 100, 0, 70, 0})},
+          {1.0, degrees({25, -10, 90, 10, 80, 15})},
+          {2.5, degrees({40, -30, 110, -10, 60, 30})},
+          {3.0, degrees({30, -25, 105, 0, 65, 20})}};
 }
 
 Take linearTake() {
   Take take;
   take.name = "line";
-  take.points = {{0.0, deg({0, -20, 100, 0, 70, 0})}, {0.5, deg({5, -20, 100, 0, 70, 0})}, {1.0, deg({5, -18, 100, 0, 70, 0})}};
+  take.points = {{0.0, degrees({0, -20, 100, 0, 70, 0})}, {0.5, degrees({5, -20, 100, 0, 70, 0})}, {1.0, degrees({5, -18, 100, 0, 70, 0})}};
   return take;
 }
 
@@ -192,7 +189,7 @@ TEST(TakePath, SmoothTakesAreC2ThroughEveryKeyframeAndStartAndEndAtRest) {
 TEST(TakePath, TwoKeyframesMakeAnEasedMove) {
   Take take;
   take.interpolation = TakeInterpolation::Smooth;
-  take.points = {{0.0, deg({0, -20, 100, 0, 70, 0})}, {2.0, deg({30, -20, 100, 0, 70, 0})}};
+  take.points = {{0.0, degrees({0, -20, 100, 0, 70, 0})}, {2.0, degrees({30, -20, 100, 0, 70, 0})}};
   const TakePath path(take);
   EXPECT_NEAR(path.at(1.0)[0], 15.0 * kRadPerDeg, 1e-9);  // symmetric
   EXPECT_LT(path.acceleration(2.0).cwiseAbs().maxCoeff(), 1e-9);
@@ -246,7 +243,7 @@ TEST(TakeLimits, ALinearTakeThatStopsDeadIsLimitedByItsDeceleration) {
   // 10 deg/s on J1 from rest and back to rest at once: at 50 Hz that is 500 deg/s^2 at 1x, over
   // the 400 deg/s^2 cap (with a recorded take's 20 % slack, 480); 0.96x fits.
   Take take;
-  take.points = {{0.0, deg({0, -20, 100, 0, 70, 0})}, {2.0, deg({20, -20, 100, 0, 70, 0})}};
+  take.points = {{0.0, degrees({0, -20, 100, 0, 70, 0})}, {2.0, degrees({20, -20, 100, 0, 70, 0})}};
   const SerialChain chain = rm65b();
   SafetyLimits limits;
   limits.max_joint_acceleration_deg_s2 = 400.0;
@@ -337,7 +334,7 @@ TEST(CameraPathTake, ColinearKeyframesKeepTheCameraOnTheirLineWhereTheJointPathL
   const Pose X_FT = StudioConfig().X_FT;
   const ContinuousIk ik(chain);
   // A dolly: the camera 120 mm and then 300 mm along one line, panning 15 deg on the way.
-  const JointVector q0 = deg({0, -20, 100, 0, 70, 0});
+  const JointVector q0 = degrees({0, -20, 100, 0, 70, 0});
   const Pose X0 = cameraAt(chain, q0, X_FT);
   const Eigen::Vector3d d = Eigen::Vector3d(0.3, 1.0, -0.2).normalized();
   std::vector<TakePoint> keys{{0.0, q0}};
@@ -369,9 +366,9 @@ TEST(CameraPathTake, TurnsTheWayTheKeyframesTurnPastHalfATurn) {
   const SerialChain chain = rm65b();
   const TakeCaps caps = takeCaps(chain, SafetyLimits());
   const Pose X_FT = StudioConfig().X_FT;
-  const std::vector<TakePoint> keys{{0.0, deg({0, -20, 100, 0, 70, 0})},
-                                    {2.0, deg({0, -20, 100, 0, 70, 100})},
-                                    {4.0, deg({0, -20, 100, 0, 70, 200})}};
+  const std::vector<TakePoint> keys{{0.0, degrees({0, -20, 100, 0, 70, 0})},
+                                    {2.0, degrees({0, -20, 100, 0, 70, 100})},
+                                    {4.0, degrees({0, -20, 100, 0, 70, 200})}};
   const Take take = keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9);
   EXPECT_EQ((take.points.back().joints_rad - keys.back().joints_rad).cwiseAbs().maxCoeff(), 0.0);
   for (std::size_t i = 1; i < take.points.size(); ++i)
@@ -384,9 +381,9 @@ TEST(CameraPathTake, RefusesAKeyframeInAnotherArmConfiguration) {
   const Pose X_FT = StudioConfig().X_FT;
   // Keyframe 3 is keyframe 2's camera pose with the wrist flipped (J4 and J6 half a turn, J5
   // negated): the same pose, another configuration.
-  const std::vector<TakePoint> keys{{0.0, deg({0, -20, 100, -10, 70, 15})},
-                                    {1.0, deg({10, -15, 95, -5, 75, 20})},
-                                    {2.0, deg({10, -15, 95, 175, -75, 200})}};
+  const std::vector<TakePoint> keys{{0.0, degrees({0, -20, 100, -10, 70, 15})},
+                                    {1.0, degrees({10, -15, 95, -5, 75, 20})},
+                                    {2.0, degrees({10, -15, 95, 175, -75, 200})}};
   ASSERT_LT((cameraAt(chain, keys[1].joints_rad, X_FT).translation() - cameraAt(chain, keys[2].joints_rad, X_FT).translation()).norm(), 1e-9);
   const std::string why = errorOf([&] { keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
   EXPECT_NE(why.find("keyframe 3 is in another arm configuration (shoulder front, elbow up, wrist flipped) than keyframe 1 "
@@ -397,7 +394,7 @@ TEST(CameraPathTake, RefusesAKeyframeInAnotherArmConfiguration) {
   // A joint a full turn away is refused too.
   std::vector<TakePoint> turned = keys;
   turned.pop_back();
-  turned.push_back({2.0, deg({5, -18, 98, -8, 72, 18 - 360})});
+  turned.push_back({2.0, degrees({5, -18, 98, -8, 72, 18 - 360})});
   const std::string turn = errorOf([&] { keyframedTake(turned, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
   EXPECT_NE(turn.find("keyframe 3's posture"), std::string::npos) << turn;
   EXPECT_NE(turn.find("J6 360.0 deg apart"), std::string::npos) << turn;
@@ -410,14 +407,14 @@ TEST(CameraPathTake, RefusesAPathNearASingularPostureNamingTheTime) {
   EXPECT_EQ(caps.singular_condition, limits.singularity_slowdown_condition);
   const Pose X_FT = StudioConfig().X_FT;
   // The wrist turned through J5 = 0 between the keyframes.
-  const std::vector<TakePoint> keys{{0.0, deg({0, -20, 100, 0, 35, 0})}, {2.0, deg({0, -20, 100, 0, -35, 0})}};
+  const std::vector<TakePoint> keys{{0.0, degrees({0, -20, 100, 0, 35, 0})}, {2.0, degrees({0, -20, 100, 0, -35, 0})}};
   const std::string why = errorOf([&] { keyframedTake(keys, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
   EXPECT_NE(why.find("passes near a singular posture (between keyframe 1 and keyframe 2) at "), std::string::npos) << why;
   EXPECT_NE(why.find("s of the keyframes' timing"), std::string::npos) << why;
   EXPECT_NE(why.find("deg from the wrist singularity"), std::string::npos) << why;
   std::printf("%s\n", why.c_str());
   // A keyframe taught near it is named.
-  const std::vector<TakePoint> near{{0.0, deg({0, -20, 100, 0, 35, 0})}, {2.0, deg({0, -20, 100, 0, 1, 0})}};
+  const std::vector<TakePoint> near{{0.0, degrees({0, -20, 100, 0, 35, 0})}, {2.0, degrees({0, -20, 100, 0, 1, 0})}};
   const std::string at_key = errorOf([&] { keyframedTake(near, KeyframePath::Camera, chain, caps, X_FT, 0.9); });
   EXPECT_NE(at_key.find("singular posture"), std::string::npos) << at_key;
   EXPECT_TRUE(at_key.find("(between keyframe 1 and keyframe 2)") != std::string::npos ||
@@ -431,7 +428,7 @@ TEST(SafetyGovernorJoints, StreamsJointTargetsWithinTheCapsAndHonoursTheDeadmanA
   const SerialChain chain = rm65b();
   SafetyLimits limits;
   SafetyGovernor g(chain, limits, Pose::Identity(), StudioConfig().X_FT);
-  const JointVector q0 = deg({0, -20, 100, 0, 70, 0});
+  const JointVector q0 = degrees({0, -20, 100, 0, 70, 0});
   RobotFeedback robot{true, 0, "", q0, 0.0};
   g.arm(q0);
   g.engage(TeleopMode::Relative, 1.0);
@@ -439,7 +436,7 @@ TEST(SafetyGovernorJoints, StreamsJointTargetsWithinTheCapsAndHonoursTheDeadmanA
   GovernorOutput out = g.cycleJoints(t, q0, robot);
   EXPECT_EQ(out.state, TeleopState::Engaged);
   // A target far away: the step is scaled to the caps, never jumps there.
-  const JointVector far = deg({30, -20, 100, 0, 70, 0});
+  const JointVector far = degrees({30, -20, 100, 0, 70, 0});
   const double cap = limits.joint_speed_fraction * chain.maxSpeeds()[0];
   JointVector last = q0;
   for (int i = 0; i < 20; ++i) {
