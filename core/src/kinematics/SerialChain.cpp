@@ -6,6 +6,7 @@
 #include <Eigen/SVD>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -172,6 +173,17 @@ std::optional<SerialChain> robotModelByName(const std::string& name) {
   if (name == "rm65b" || name == "rm65") return rm65b();
   if (name == "rm75b" || name == "rm75") return rm75b();
   return std::nullopt;
+}
+
+std::string postureText(const JointVector& q) {
+  std::string text = "(";
+  for (int j = 0; j < q.size(); ++j) {
+    const double value = q[j] * kDegPerRad;
+    char number[32];
+    std::snprintf(number, sizeof number, "%.1f", std::abs(value) < 0.05 ? 0.0 : value);  // no "-0.0"
+    text.append(number).append(j + 1 < q.size() ? ", " : ") deg");
+  }
+  return text;
 }
 
 }  // namespace pamc::core

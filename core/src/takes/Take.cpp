@@ -412,16 +412,6 @@ std::string_view keyframePathName(KeyframePath path) { return path == KeyframePa
 
 namespace {
 
-// A posture for messages: "(0.0, -20.0, 100.0, 0.0, 70.0, 0.0) deg".
-std::string postureText(const JointVector& q) {
-  std::string text = "(";
-  for (int j = 0; j < q.size(); ++j) {
-    const double value = q[j] * kDegPerRad;
-    text += format(j + 1 < q.size() ? "%.1f, " : "%.1f) deg", std::abs(value) < 0.05 ? 0.0 : value);  // no "-0.0"
-  }
-  return text;
-}
-
 // How far q is from each singular set, for messages (empty for arms without the closed form).
 std::string singularityMargins(const std::optional<Rm65AnalyticIk>& analytic, const JointVector& q) {
   if (!analytic) return {};

@@ -54,13 +54,6 @@ bool active(TakePhase phase) {
   return phase == TakePhase::ToStart || phase == TakePhase::Settling || phase == TakePhase::Playing;
 }
 
-std::string posture(const core::JointVector& q) {
-  std::string text = "(";
-  for (int j = 0; j < q.size(); ++j)
-    text += fixed(std::abs(q[j]) < 0.05 * core::kRadPerDeg ? 0.0 : q[j] * core::kDegPerRad, 1) + (j + 1 < q.size() ? ", " : ") deg");
-  return text;
-}
-
 // The move to the start from `from` (none when already there): a smooth path timed for half the
 // joint caps and the camera within the reduced speed.
 std::optional<core::TakePath> toStartPath(const core::SerialChain& chain, const core::StudioConfig& config,
@@ -81,7 +74,7 @@ std::optional<core::TakePath> toStartPath(const core::SerialChain& chain, const 
 std::string moveBlock(const core::TakePath& path, const std::string& what, const core::SerialChain& chain,
                       const core::SafetyLimits& limits, const core::CollisionModel& collision, double step_s) {
   const auto at = [&](double t, const core::JointVector& q) {
-    return ", " + fixed(t, 2) + " s into " + what + " (" + fixed(path.duration(), 2) + " s long), at " + posture(q);
+    return ", " + fixed(t, 2) + " s into " + what + " (" + fixed(path.duration(), 2) + " s long), at " + core::postureText(q);
   };
   const double margin = limits.joint_limit_margin_deg * core::kRadPerDeg;
   core::JointVector q_prev = path.at(0.0);

@@ -81,4 +81,7 @@ SerialChain rm75b();
 // By name ("rm65b", "rm75b"), or nullopt.
 std::optional<SerialChain> robotModelByName(const std::string& name);
 
+// A posture for messages, in degrees to one decimal: "(0.0, -20.0, 100.0, 0.0, 70.0, 0.0) deg".
+std::string postureText(const JointVector& q);
+
 }  // namespace pamc::core
