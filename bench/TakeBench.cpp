@@ -155,7 +155,8 @@ void BM_TakeRepeatability(benchmark::State& state) {
     const double load_start = bench::loadAverage();
     SimulatedStudioConfig scene;
     scene.robot.stream_interpolation_s = interpolation_s;
-    auto runner = std::make_shared<SimulatedStudioRunner>(scene);
+    // The controller's thread at real-time priority, as a real controller is not held up by the host.
+    auto runner = std::make_shared<SimulatedStudioRunner>(scene, 1.0, 100.0, true);
     const core::Pose X_FT = runner->withStudio([](SimulatedStudio& s) { return s.truth().X_FT; });
     core::StudioConfig config;
     config.X_FT = X_FT;

@@ -97,10 +97,12 @@ class SimulatedRobot final : public Robot {
   std::string last_error_;
 };
 
-SimulatedStudioRunner::SimulatedStudioRunner(SimulatedStudioConfig config, double time_scale, double robot_state_rate_hz)
+SimulatedStudioRunner::SimulatedStudioRunner(SimulatedStudioConfig config, double time_scale, double robot_state_rate_hz,
+                                             bool realtime_thread)
     : studio_(std::move(config)),
       time_scale_(time_scale > 0.0 ? time_scale : 1.0),
-      robot_period_s_(1.0 / (robot_state_rate_hz > 0.0 ? robot_state_rate_hz : 100.0)) {}
+      robot_period_s_(1.0 / (robot_state_rate_hz > 0.0 ? robot_state_rate_hz : 100.0)),
+      realtime_thread_(realtime_thread) {}
 
 SimulatedStudioRunner::~SimulatedStudioRunner() {
   running_ = false;
@@ -177,9 +179,9 @@ void SimulatedStudioRunner::stepToNowLocked() {
 }
 
 void SimulatedStudioRunner::run() {
-  // The simulated controller keeps its time like a real one, which the host's load does not
-  // delay: while a step holds the studio, a stream call waits for it.
-  raiseThisThreadToRealtime();
+  // Asked for: the simulated controller keeps its time like a real one, which the host's load
+  // does not delay (while a step holds the studio, a stream call waits for it).
+  if (realtime_thread_) raiseThisThreadToRealtime();
   const SteadyClock clock;
   {
     std::lock_guard lock(studio_mutex_);

@@ -13,8 +13,10 @@
 // (times time_scale), hands each tracker frame to the tracker's handler and a robot state to the
 // robot's handler at robot_state_rate_hz. Handlers run on that thread, must be quick, and must
 // not call start() or stop() of these devices. withStudio() gives locked access to the scene.
-// The thread asks for real-time scheduling (raiseThisThreadToRealtime), as a robot controller's
-// own loop is not delayed by the host's other work: the steps hold the lock a robot command needs.
+// With realtime_thread, the thread asks for real-time scheduling (raiseThisThreadToRealtime), as a
+// robot controller's own loop is not delayed by the host's other work (the steps hold the lock a
+// robot command needs): for measurements of the software's timing (bench/TakeBench.cpp). Off by
+// default: a simulation in the studio app or a test has no business outranking the host.
 //
 // Time: while the thread runs, studio time is the SteadyClock's times time_scale from an origin
 // set when the thread starts (studioTimeAt() gives the mapping; the studio is paused while the
@@ -37,7 +39,7 @@ namespace pamc::devices {
 class SimulatedStudioRunner : public std::enable_shared_from_this<SimulatedStudioRunner> {
  public:
   explicit SimulatedStudioRunner(SimulatedStudioConfig config = {}, double time_scale = 1.0,
-                                 double robot_state_rate_hz = 100.0);
+                                 double robot_state_rate_hz = 100.0, bool realtime_thread = false);
   ~SimulatedStudioRunner();
   SimulatedStudioRunner(const SimulatedStudioRunner&) = delete;
   SimulatedStudioRunner& operator=(const SimulatedStudioRunner&) = delete;
@@ -81,6 +83,7 @@ class SimulatedStudioRunner : public std::enable_shared_from_this<SimulatedStudi
   SimulatedStudio studio_;
   const double time_scale_;
   const double robot_period_s_;
+  const bool realtime_thread_;
   // Under studio_mutex_: the clock mapping while the thread runs (studio time = studio_origin_s_
   // + (steady - steady_origin_s_) * time_scale_).
   bool clock_running_ = false;
