@@ -105,12 +105,7 @@ struct TakesFixture : ::testing::Test {
       questions << question;
       return true;
     });
-    window.show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
-    window.activateWindow();
-    ASSERT_TRUE(QTest::qWaitForWindowActive(&window));
-    ASSERT_TRUE(waitFor([&] { return studio->session()->latestFrame() && studio->session()->latestRobotState(); }))
-        << "no data from the simulated studio";
+    ASSERT_NO_FATAL_FAILURE(showActiveWithData(window, *studio));
     core::CalibrationResult truth;
     truth.method = "pamc";
     truth.X_WB = studio->session()->simulatedStudio()->withStudio([](devices::SimulatedStudio& s) { return s.truth().X_WB; });

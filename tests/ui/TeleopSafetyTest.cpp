@@ -94,12 +94,7 @@ struct TeleopSafety : ::testing::Test {
     // The studio's own robot replaced by the same simulated arm, its stream calls timed.
     robot = std::make_shared<StreamRecordingRobot>(studio->session()->simulatedStudio()->robot());
     studio->session()->connectRobot(robot, QStringLiteral("sim://"));
-    window.show();
-    ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
-    window.activateWindow();
-    ASSERT_TRUE(QTest::qWaitForWindowActive(&window));
-    ASSERT_TRUE(waitFor([&] { return studio->session()->latestFrame() && studio->session()->latestRobotState(); }))
-        << "no data from the simulated studio";
+    ASSERT_NO_FATAL_FAILURE(showActiveWithData(window, *studio));
     teleop = studio->teleopPanel();
     core::CalibrationResult truth;
     truth.method = "pamc";

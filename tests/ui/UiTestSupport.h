@@ -5,6 +5,7 @@
 // translation pose for scene tests.
 
 #include "pamc/core/Geometry.h"
+#include "pamc/ui/DeviceSession.h"
 #include "pamc/ui/Studio.h"
 
 #include <QElapsedTimer>
@@ -41,6 +42,17 @@ inline bool waitFor(const std::function<bool()>& condition, int timeoutMs = 1000
     QTest::qWait(10);
   }
   return true;
+}
+
+// Shows the studio's window, makes it the active one (the dead-man keys need the focus) and waits
+// until the studio has a tracker frame and a robot state; call with ASSERT_NO_FATAL_FAILURE.
+inline void showActiveWithData(QWidget& window, Studio& studio) {
+  window.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
+  window.activateWindow();
+  ASSERT_TRUE(QTest::qWaitForWindowActive(&window));
+  ASSERT_TRUE(waitFor([&] { return studio.session()->latestFrame() && studio.session()->latestRobotState(); }))
+      << "no data from the simulated studio";
 }
 
 // The child named `name` (a test failure when there is none).
