@@ -307,18 +307,25 @@ void BM_TakeRepeatability(benchmark::State& state) {
     finish();
     const double load_end = bench::loadAverage();
 
-    // Targets that reached the studio over 0.25 ms late against the one before (studio time).
-    std::vector<double> late_arrivals;
+    // When the targets reached the studio during the plays (command knots, its clock): lateness
+    // against the one before (interval - period, only the late side), the interval's deviation, and
+    // the targets over 0.25 ms late (studio time).
+    std::vector<double> arrival_deviations, lateness, late_arrivals;
     {
-      double before = -1.0;
+      double previous = -1.0;
       for (const Knot& k : knots) {
         if (k.why != MotionKnot::Command) continue;
         if (!inPlay(k.t_s)) {
-          before = -1.0;
+          previous = -1.0;
           continue;
         }
-        if (before >= 0.0 && k.t_s - before - period_s > 0.00025) late_arrivals.push_back(k.t_s);
-        before = k.t_s;
+        if (previous >= 0.0) {
+          const double deviation = k.t_s - previous - period_s;
+          arrival_deviations.push_back(deviation);
+          lateness.push_back(std::max(0.0, deviation));
+          if (deviation > 0.00025) late_arrivals.push_back(k.t_s);
+        }
+        previous = k.t_s;
       }
     }
     // True spread on a 1 ms grid; and "clean": only the take times at which no play had a late
@@ -361,22 +368,6 @@ void BM_TakeRepeatability(benchmark::State& state) {
         seen.add(X, meanOf(poses));
       }
     }
-    // When the targets reached the studio during the plays (command knots, its clock): lateness
-    // against the one before (interval - period, only the late side) and the interval's deviation.
-    std::vector<double> arrival_deviations, lateness;
-    double previous = -1.0;
-    for (const Knot& k : knots) {
-      if (k.why != MotionKnot::Command) continue;
-      if (!inPlay(k.t_s)) {
-        previous = -1.0;
-        continue;
-      }
-      if (previous >= 0.0) {
-        arrival_deviations.push_back(k.t_s - previous - period_s);
-        lateness.push_back(std::max(0.0, k.t_s - previous - period_s));
-      }
-      previous = k.t_s;
-    }
     // Attribution: what the controller model predicts from the late arrivals alone (the arm
     // waits, behind by the lateness times the camera's speed there), against the true worst.
     const auto cameraSpeed = [&](double tau) {
@@ -387,7 +378,7 @@ void BM_TakeRepeatability(benchmark::State& state) {
     };
     double predicted_worst_mm = 0.0, speed_max = 0.0;
     for (double tau = 0.0; tau <= D; tau += 0.005) speed_max = std::max(speed_max, cameraSpeed(tau));
-    previous = -1.0;
+    double previous = -1.0;
     for (const Knot& k : knots) {
       if (k.why != MotionKnot::Command) continue;
       const auto play = std::find_if(s0.begin(), s0.end(), [&](double s) { return k.t_s >= s && k.t_s <= s + D; });
